@@ -7,13 +7,17 @@
 //   layout(constant_id = 0) const uint RESOLUTION;  voxels per side
 //   layout(constant_id = 1) const float SIZE_M;     metres per side
 //   a buffer with `uint voxels[]` (types.hpp's encoding: int16 tsdf low, uint16 weight high)
-// and, for volume_raycast, a buffer with `int brick_min[]`: per brick of BRICK^3 voxels, a lower
-// bound of the tsdf units over the brick and the voxel after it on each axis (see volume.hpp).
+// and a buffer with `int brick_free[]`: per brick of BRICK^3 voxels, 1 only if every voxel of its
+// region (the brick and the voxel after it on each axis) holds BRICK_FREE_UNITS or more (volume.hpp).
 #ifndef VKSLAM_KFUSION_VOLUME_GLSL
 #define VKSLAM_KFUSION_VOLUME_GLSL
 
 const float TSDF_SCALE = 32766.0;
 const float INVALID_NORMAL = -2.0;
+const uint BRICK = 8u;  // voxels per brick side
+// A sample whose eight voxels all hold at least this many units has f >= 26215 / 32766 = 0.80006,
+// which is >= 0.8 with a margin of 500 float roundings.
+const int BRICK_FREE_UNITS = 26215;
 
 // The tsdf field of a voxel as the stored int16, not yet divided by TSDF_SCALE.
 float voxel_tsdf_units(uint voxel) { return float(int(voxel << 16u) >> 16); }
@@ -120,6 +124,16 @@ vec3 volume_grad(vec3 position_m) {
   return g * (SIZE_M / float(RESOLUTION) * 0.5 / TSDF_SCALE);
 }
 
+// Whether the sample at voxel coordinates `scaled` is known to be >= 0.8 from its brick. Its
+// eight voxels lie in the brick of the lower corner and the voxel after it on each axis: the
+// brick's region.
+bool sample_free(vec3 scaled) {
+  const int last = int(RESOLUTION) - 1;
+  uvec3 b = uvec3(clamp(ivec3(floor(scaled)), ivec3(0), ivec3(last))) / BRICK;
+  uint bricks = RESOLUTION / BRICK;
+  return brick_free[b.x + (b.y + b.z * bricks) * bricks] != 0;
+}
+
 // A ray component of exactly 0 would make 0 * inf = NaN in the slab test.
 vec3 safe_inverse(vec3 d) {
   const float tiny = 1e-20;
@@ -150,15 +164,39 @@ float volume_raycast(vec3 origin, vec3 direction, float near_m, float far_m, flo
   vec3 scaled_origin = voxel_coordinates(origin);
   vec3 scaled_direction = direction * (float(RESOLUTION) / SIZE_M);
   float t = t_near;
-  float f_t = volume_interp_scaled(scaled_origin + scaled_direction * t);
+  vec3 first = scaled_origin + scaled_direction * t;
+  // The first sample too is read only where its brick is not free (`while` as below).
+  float f_t = 1.0;  // stands for the unread f >= 0.8 of a free brick
+  bool f_t_skipped = sample_free(first);
+  bool read_first = !f_t_skipped;
+  while (read_first) {
+    read_first = false;
+    f_t = volume_interp_scaled(first);
+  }
   if (!(f_t > 0.0)) {
     return 0.0;
   }
   float stepsize = f_t < 0.8 ? step_m : largestep_m;
+  float t_prev = t_near;
   t += stepsize;
   float f_tt = 0.0;
-  for (; t < t_far; t += stepsize) {
-    f_tt = volume_interp_scaled(scaled_origin + scaled_direction * t);
+  // A sample its brick shows to be >= 0.8 changes nothing but f_t, which only the refinement
+  // reads: it is skipped, and evaluated after all if the next sample is the crossing. The walk
+  // visits the same points and returns the same t as without the bricks. llvmpipe runs both sides
+  // of an if for all lanes and saves work only when every lane leaves a loop, so the skipping is
+  // an inner loop: the eight voxel reads run once per sample some lane needs, not every sample.
+  while (t < t_far) {
+    vec3 scaled = scaled_origin + scaled_direction * t;
+    while (t < t_far && sample_free(scaled)) {
+      f_t_skipped = true;
+      t_prev = t;
+      t += stepsize;
+      scaled = scaled_origin + scaled_direction * t;
+    }
+    if (!(t < t_far)) {
+      break;
+    }
+    f_tt = volume_interp_scaled(scaled);
     if (f_tt < 0.0) {
       break;
     }
@@ -166,11 +204,16 @@ float volume_raycast(vec3 origin, vec3 direction, float near_m, float far_m, flo
       stepsize = step_m;
     }
     f_t = f_tt;
+    f_t_skipped = false;
+    t_prev = t;
+    t += stepsize;
   }
-  if (f_tt < 0.0) {
-    return t + stepsize * f_tt / (f_t - f_tt);
+  bool reread = f_tt < 0.0 && f_t_skipped;
+  while (reread) {
+    reread = false;
+    f_t = volume_interp_scaled(scaled_origin + scaled_direction * t_prev);
   }
-  return 0.0;
+  return f_tt < 0.0 ? t + stepsize * f_tt / (f_t - f_tt) : 0.0;
 }
 
 #endif

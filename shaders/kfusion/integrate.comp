@@ -12,6 +12,9 @@
 // edges) are linear inequalities in y: each invocation solves them for its y range instead of
 // masking the voxels outside. The range is widened by one voxel each side against rounding, and
 // the per-voxel tests stay, so exactly the voxels SLAMBench would update are updated.
+//
+// It also keeps the brick map raycast skips free space with (volume.hpp): a brick where it writes a
+// voxel under BRICK_FREE_UNITS is marked occupied, once per column and brick.
 #extension GL_GOOGLE_include_directive : require
 
 layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
@@ -21,10 +24,15 @@ layout(constant_id = 2) const uint WIDTH = 320;
 layout(constant_id = 3) const uint HEIGHT = 240;
 // Off only to measure what the clipping saves (every invocation then walks its whole column).
 layout(constant_id = 4) const bool FRUSTUM_CLIP = true;
+// Slices in dispatch order: slice z = (workgroup z * Z_STRIDE) mod RESOLUTION, Z_STRIDE coprime
+// with RESOLUTION. lavapipe hands each thread a contiguous run of workgroups; in z order the
+// slices behind the camera (no work) would all go to one thread and the far ones to the other.
+layout(constant_id = 5) const uint Z_STRIDE = 1;
 
 layout(std430, binding = 0) buffer VolumeBuffer { uint voxels[]; };
-layout(std430, binding = 1) readonly buffer DepthBuffer { float depth_m[]; };
-layout(std430, binding = 2) readonly buffer ViewBuffer {
+layout(std430, binding = 1) buffer BrickBuffer { int brick_free[]; };
+layout(std430, binding = 2) readonly buffer DepthBuffer { float depth_m[]; };
+layout(std430, binding = 3) readonly buffer ViewBuffer {
   mat4 world_from_camera;
   mat4 camera_from_world;
 } view;
@@ -50,9 +58,27 @@ void clip(float a, float b, inout float lo, inout float hi) {
   }
 }
 
+// Marks occupied (0) the bricks whose region (volume.hpp) holds voxel column (x, z) in y brick
+// `by`: the column's own bricks and, on a brick's first voxel along x or z, the brick before it.
+void mark_bricks(uint x, uint by, uint z) {
+  uint bricks = RESOLUTION / BRICK;
+  uint bx = x / BRICK, bz = z / BRICK;
+  bool x_edge = x % BRICK == 0u && x > 0u, z_edge = z % BRICK == 0u && z > 0u;
+  atomicMin(brick_free[bx + (by + bz * bricks) * bricks], 0);
+  if (x_edge) {
+    atomicMin(brick_free[bx - 1u + (by + bz * bricks) * bricks], 0);
+  }
+  if (z_edge) {
+    atomicMin(brick_free[bx + (by + (bz - 1u) * bricks) * bricks], 0);
+  }
+  if (x_edge && z_edge) {
+    atomicMin(brick_free[bx - 1u + (by + (bz - 1u) * bricks) * bricks], 0);
+  }
+}
+
 void main() {
   uint x = gl_GlobalInvocationID.x;
-  uint z = gl_GlobalInvocationID.z;
+  uint z = (gl_WorkGroupID.z * Z_STRIDE) % RESOLUTION;
   if (x >= RESOLUTION || z >= RESOLUTION) {
     return;
   }
@@ -81,6 +107,11 @@ void main() {
   int y_end = min(int(ceil(hi)) + 1, int(RESOLUTION) - 1);
 
   float inv_mu = 1.0 / pc.mu_m;
+  // The y bricks of this column that get a voxel under BRICK_FREE_UNITS, one bit each (a brick's
+  // first voxel also lies in the region of the brick before it), marked after the walk.
+  // llvmpipe runs an if's body for every lane and pays for a loop on every pass, so the walk keeps
+  // loops and atomics out of its per-voxel body.
+  uvec4 low_bricks = uvec4(0u);
   uint index = x + (uint(y_begin) + z * RESOLUTION) * RESOLUTION;
   for (int y = y_begin; y <= y_end; ++y, index += RESOLUTION) {
     vec3 pos = origin + float(y) * delta;
@@ -107,8 +138,27 @@ void main() {
       tsdf = clamp((weight * tsdf + sdf) / (weight + 1.0), -1.0, 1.0);
       weight = min(weight + 1.0, pc.max_weight);
       // Truncated toward zero, as SLAMBench's float-to-short conversion.
-      uint units = uint(int(tsdf * TSDF_SCALE)) & 0xFFFFu;
-      voxels[index] = units | (uint(weight) << 16u);
+      int units = int(tsdf * TSDF_SCALE);
+      uint updated = (uint(units) & 0xFFFFu) | (uint(weight) << 16u);
+      // Converged free space (tsdf 1 at the weight cap) comes back unchanged.
+      if (updated != voxel) {
+        voxels[index] = updated;
+      }
+      if (units < BRICK_FREE_UNITS) {
+        uint by = uint(y) / BRICK;
+        low_bricks[by >> 5u] |= 1u << (by & 31u);
+        if (uint(y) % BRICK == 0u && y > 0) {
+          by -= 1u;
+          low_bricks[by >> 5u] |= 1u << (by & 31u);
+        }
+      }
+    }
+  }
+  for (uint word = 0u; word < (RESOLUTION / BRICK + 31u) / 32u; ++word) {
+    uint bits = low_bricks[word];
+    while (bits != 0u) {
+      mark_bricks(x, word * 32u + uint(findLSB(bits)), z);
+      bits &= bits - 1u;
     }
   }
 }

@@ -6,8 +6,9 @@
 //
 // The seed's raycast IP works on a tile of 160x4 rays prefetched into BRAM. Here the workgroup is
 // the tile (TILE_X x TILE_Y invocations, specialization constants), run by one CPU thread on
-// lavapipe: a compact tile keeps the voxels its rays share in that core's cache, which is what the
-// prefetch bought the FPGA. The tile shape is chosen in volume.cpp from measurements.
+// lavapipe, whose cache plays the prefetch buffer; the default tile and why: volume.hpp (RayTile).
+// Free space costs one read of the brick map per sample instead of eight voxels (volume.hpp); the
+// march visits the same points either way.
 #extension GL_GOOGLE_include_directive : require
 
 layout(local_size_x_id = 4, local_size_y_id = 5, local_size_z = 1) in;
@@ -17,12 +18,13 @@ layout(constant_id = 2) const uint WIDTH = 320;
 layout(constant_id = 3) const uint HEIGHT = 240;
 
 layout(std430, binding = 0) readonly buffer VolumeBuffer { uint voxels[]; };
-layout(std430, binding = 1) readonly buffer ViewBuffer {
+layout(std430, binding = 1) readonly buffer BrickBuffer { int brick_free[]; };
+layout(std430, binding = 2) readonly buffer ViewBuffer {
   mat4 world_from_camera;
   mat4 camera_from_world;
 } view;
-layout(std430, binding = 2) writeonly buffer VertexBuffer { vec4 vertex[]; };
-layout(std430, binding = 3) writeonly buffer NormalBuffer { vec4 normal[]; };
+layout(std430, binding = 3) writeonly buffer VertexBuffer { vec4 vertex[]; };
+layout(std430, binding = 4) writeonly buffer NormalBuffer { vec4 normal[]; };
 
 layout(push_constant) uniform Push {
   vec4 k;  // fx, fy, cx, cy

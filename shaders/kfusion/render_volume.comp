@@ -15,11 +15,12 @@ layout(constant_id = 3) const uint HEIGHT = 240;
 layout(constant_id = 6) const uint SHADING = 0;  // 0 Lambert, 1 normals
 
 layout(std430, binding = 0) readonly buffer VolumeBuffer { uint voxels[]; };
-layout(std430, binding = 1) readonly buffer ViewBuffer {
+layout(std430, binding = 1) readonly buffer BrickBuffer { int brick_free[]; };
+layout(std430, binding = 2) readonly buffer ViewBuffer {
   mat4 world_from_camera;
   mat4 camera_from_world;
 } view;
-layout(std430, binding = 2) writeonly buffer ImageBuffer { uint rgba[]; };
+layout(std430, binding = 3) writeonly buffer ImageBuffer { uint rgba[]; };
 
 layout(push_constant) uniform Push {
   vec4 k;  // fx, fy, cx, cy

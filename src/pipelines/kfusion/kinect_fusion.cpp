@@ -69,6 +69,8 @@ struct KinectFusion::Impl {
                std::size_t{config.volume.resolution} * config.volume.resolution *
                    config.volume.resolution * 4,
                vk::Tier::Dram),
+        bricks(context, "kfusion bricks", std::size_t{brick_count(config.volume)} * 4,
+               vk::Tier::Dram),
         integrate_view(context, "kfusion integrate view", sizeof(ViewParams), vk::Tier::Host),
         raycast_view(context, "kfusion raycast view", sizeof(ViewParams), vk::Tier::Host),
         probe_view(context, "kfusion probe view", sizeof(ViewParams), vk::Tier::Host),
@@ -98,6 +100,7 @@ struct KinectFusion::Impl {
         std::make_unique<IcpTracker>(context, levels, reference_vertex, reference_normal, tracking);
 
     volume.fill(kEmptyVoxel);
+    bricks.fill(static_cast<std::uint32_t>(kBrickFree));
     reference_vertex.fill(0);
     reference_normal.fill(0);
 
@@ -109,24 +112,27 @@ struct KinectFusion::Impl {
     integrate_push.mu_m = config.mu_m;
     integrate_graph.dispatch("kfusion/integrate", integrate_kernel, integrate_groups(config.volume))
         .read_write(0, volume)
-        .read(1, preprocess.depth_m())
-        .read(2, integrate_view)
+        .read_write(1, bricks)
+        .read(2, preprocess.depth_m())
+        .read(3, integrate_view)
         .push(integrate_push);
     integrate_graph.record();
 
     const RaycastPush ray = raycast_push(config.volume, k, config.mu_m);
     raycast_graph.dispatch("kfusion/raycast", raycast_kernel, ray_groups(size.width, size.height))
         .read(0, volume)
-        .read(1, raycast_view)
-        .write(2, reference_vertex)
-        .write(3, reference_normal)
+        .read(1, bricks)
+        .read(2, raycast_view)
+        .write(3, reference_vertex)
+        .write(4, reference_normal)
         .push(ray);
     raycast_graph.record();
     probe_graph.dispatch("kfusion/raycast", raycast_kernel, ray_groups(size.width, size.height))
         .read(0, volume)
-        .read(1, probe_view)
-        .write(2, probe_vertex)
-        .write(3, probe_normal)
+        .read(1, bricks)
+        .read(2, probe_view)
+        .write(3, probe_vertex)
+        .write(4, probe_normal)
         .push(ray);
     probe_graph.record();
 
@@ -145,8 +151,9 @@ struct KinectFusion::Impl {
         .dispatch("kfusion/render_volume", render_volume_kernel,
                   ray_groups(size.width, size.height))
         .read(0, volume)
-        .read(1, render_view)
-        .write(2, volume_rgba)
+        .read(1, bricks)
+        .read(2, render_view)
+        .write(3, volume_rgba)
         .push(render_volume_push(config.volume, k, config.mu_m));
     render_graph.record();
   }
@@ -177,7 +184,7 @@ struct KinectFusion::Impl {
   PreprocessStage preprocess;
   ImageSize size;
   vk::Buffer reference_vertex, reference_normal, probe_vertex, probe_normal;
-  vk::Buffer volume;
+  vk::Buffer volume, bricks;
   vk::Buffer integrate_view, raycast_view, probe_view, render_view;
   vk::Buffer depth_rgba, track_rgba, volume_rgba;
   vk::Kernel integrate_kernel, raycast_kernel, render_depth_kernel, render_track_kernel,

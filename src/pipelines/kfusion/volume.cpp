@@ -1,5 +1,6 @@
 #include "pipelines/kfusion/volume.hpp"
 
+#include <numeric>
 #include <string>
 
 #include "util/error.hpp"
@@ -20,9 +21,13 @@ void check_image(std::uint32_t width, std::uint32_t height, const char* kernel) 
 }
 
 void check_volume(const VolumeDesc& volume, const char* kernel) {
-  if (volume.resolution < 2 || volume.resolution > kMaxResolution) {
+  if (volume.resolution < kBrickVoxels || volume.resolution > kMaxResolution) {
     throw Error(std::string(kernel) + ": volume resolution " + std::to_string(volume.resolution) +
-                " is out of range (2..1024)");
+                " is out of range (8..1024)");
+  }
+  if (volume.resolution % kBrickVoxels != 0) {
+    throw Error(std::string(kernel) + ": volume resolution " + std::to_string(volume.resolution) +
+                " is not a multiple of 8 (the brick map's bricks are 8^3 voxels)");
   }
   if (!(volume.size_m > 0.0f)) {
     throw Error(std::string(kernel) + ": volume size must be positive, not " +
@@ -58,9 +63,26 @@ vk::KernelDesc ray_desc(const char* shader, const VolumeDesc& volume, std::uint3
   return desc;
 }
 
-glm::mat4 to_float(const glm::dmat4& m) { return glm::mat4(m); }
+glm::mat4 to_float(const glm::dmat4& m) {
+  return glm::mat4(m);
+}
+
+// integrate's slice order (integrate.comp): a stride near R / golden ratio, coprime with R, so that
+// any run of consecutive workgroups covers the volume's depth evenly.
+std::uint32_t slice_stride(std::uint32_t resolution) {
+  auto stride = static_cast<std::uint32_t>(resolution * 0.618);
+  while (std::gcd(stride, resolution) != 1) {
+    ++stride;
+  }
+  return stride;
+}
 
 }  // namespace
+
+std::uint32_t brick_count(const VolumeDesc& volume) {
+  const std::uint32_t side = volume.resolution / kBrickVoxels;
+  return side * side * side;
+}
 
 ViewParams make_view_params(const glm::dmat4& world_from_camera) {
   return {to_float(world_from_camera), to_float(glm::inverse(world_from_camera))};
@@ -77,16 +99,19 @@ ViewParams make_view_params(const Eigen::Isometry3d& world_from_camera) {
   return make_view_params(g);
 }
 
-vk::KernelDesc integrate_desc(const VolumeDesc& volume, std::uint32_t width,
-                              std::uint32_t height) {
+vk::KernelDesc integrate_desc(const VolumeDesc& volume, std::uint32_t width, std::uint32_t height) {
   check_volume(volume, "kfusion/integrate");
   check_image(width, height, "kfusion/integrate");
   vk::KernelDesc desc;
   desc.shader = "kfusion/integrate";
-  desc.storage_buffers = 3;
+  desc.storage_buffers = 4;
   desc.push_constant_bytes = sizeof(IntegratePush);
   desc.workgroup_invocations = kIntegrateLocalX;
-  desc.spec.set(0, volume.resolution).set(1, volume.size_m).set(2, width).set(3, height);
+  desc.spec.set(0, volume.resolution)
+      .set(1, volume.size_m)
+      .set(2, width)
+      .set(3, height)
+      .set(5, slice_stride(volume.resolution));
   return desc;
 }
 
@@ -104,7 +129,7 @@ RaycastPush raycast_push(const VolumeDesc& volume, const CameraK& k, float mu_m)
 
 vk::KernelDesc raycast_desc(const VolumeDesc& volume, std::uint32_t width, std::uint32_t height,
                             RayTile tile) {
-  return ray_desc("kfusion/raycast", volume, width, height, tile, 4, sizeof(RaycastPush));
+  return ray_desc("kfusion/raycast", volume, width, height, tile, 5, sizeof(RaycastPush));
 }
 
 vk::Groups ray_groups(std::uint32_t width, std::uint32_t height, RayTile tile) {
@@ -120,8 +145,8 @@ RenderVolumePush render_volume_push(const VolumeDesc& volume, const CameraK& k, 
 
 vk::KernelDesc render_volume_desc(const VolumeDesc& volume, std::uint32_t width,
                                   std::uint32_t height, Shading shading, RayTile tile) {
-  vk::KernelDesc desc = ray_desc("kfusion/render_volume", volume, width, height, tile, 3,
-                                 sizeof(RenderVolumePush));
+  vk::KernelDesc desc =
+      ray_desc("kfusion/render_volume", volume, width, height, tile, 4, sizeof(RenderVolumePush));
   desc.spec.set(6, static_cast<std::uint32_t>(shading));
   return desc;
 }

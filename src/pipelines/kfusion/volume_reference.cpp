@@ -20,9 +20,8 @@ struct Grid {
 
   double units(int x, int y, int z) const {
     const std::size_t r = static_cast<std::size_t>(resolution);
-    return tsdf_units(voxels[static_cast<std::size_t>(x) + (static_cast<std::size_t>(y) +
-                                                            static_cast<std::size_t>(z) * r) *
-                                                               r]);
+    return tsdf_units(voxels[static_cast<std::size_t>(x) +
+                             (static_cast<std::size_t>(y) + static_cast<std::size_t>(z) * r) * r]);
   }
   int clamp_index(int i) const { return std::clamp(i, 0, resolution - 1); }
 };
@@ -44,7 +43,9 @@ void check_map(std::size_t size, std::uint32_t width, std::uint32_t height, cons
   }
 }
 
-double lerp(double a, double b, double f) { return a * (1.0 - f) + b * f; }
+double lerp(double a, double b, double f) {
+  return a * (1.0 - f) + b * f;
+}
 
 glm::dvec3 pixel_ray(const CameraK& k, std::uint32_t x, std::uint32_t y) {
   return {(static_cast<double>(x) - k.cx) / k.fx, (static_cast<double>(y) - k.cy) / k.fy, 1.0};
@@ -53,18 +54,52 @@ glm::dvec3 pixel_ray(const CameraK& k, std::uint32_t x, std::uint32_t y) {
 }  // namespace
 
 std::uint32_t pack_voxel(double tsdf, double weight) {
-  const auto units = static_cast<std::int32_t>(std::trunc(std::clamp(tsdf, -1.0, 1.0) * kTsdfScale));
+  const auto units =
+      static_cast<std::int32_t>(std::trunc(std::clamp(tsdf, -1.0, 1.0) * kTsdfScale));
   const auto w = static_cast<std::uint32_t>(std::clamp(weight, 0.0, 65535.0));
   return (static_cast<std::uint32_t>(units) & 0xFFFFu) | (w << 16);
 }
 
-double voxel_tsdf(std::uint32_t voxel) { return tsdf_units(voxel) / kTsdfScale; }
+double voxel_tsdf(std::uint32_t voxel) {
+  return tsdf_units(voxel) / kTsdfScale;
+}
 
-std::uint32_t voxel_weight(std::uint32_t voxel) { return voxel >> 16; }
+std::uint32_t voxel_weight(std::uint32_t voxel) {
+  return voxel >> 16;
+}
+
+std::vector<std::int32_t> brick_map_reference(std::span<const std::uint32_t> voxels,
+                                              const VolumeDesc& volume) {
+  const Grid g = make_grid(voxels, volume);
+  if (volume.resolution % kBrickVoxels != 0) {
+    throw Error("kfusion brick map: volume resolution " + std::to_string(volume.resolution) +
+                " is not a multiple of 8");
+  }
+  const int side = g.resolution / static_cast<int>(kBrickVoxels);
+  const int b = static_cast<int>(kBrickVoxels);
+  std::vector<std::int32_t> bricks(static_cast<std::size_t>(side) * side * side);
+  for (int bz = 0; bz < side; ++bz) {
+    for (int by = 0; by < side; ++by) {
+      for (int bx = 0; bx < side; ++bx) {
+        double least = 32767;  // above any int16 tsdf
+        for (int z = bz * b; z <= std::min((bz + 1) * b, g.resolution - 1); ++z) {
+          for (int y = by * b; y <= std::min((by + 1) * b, g.resolution - 1); ++y) {
+            for (int x = bx * b; x <= std::min((bx + 1) * b, g.resolution - 1); ++x) {
+              least = std::min(least, g.units(x, y, z));
+            }
+          }
+        }
+        bricks[bx + (by + static_cast<std::size_t>(bz) * side) * side] =
+            least >= kBrickFreeUnits ? kBrickFree : kBrickOccupied;
+      }
+    }
+  }
+  return bricks;
+}
 
 VoxelProjection project_voxel(const VolumeDesc& volume, const CameraK& k,
-                              const glm::dmat4& camera_from_world, std::uint32_t x,
-                              std::uint32_t y, std::uint32_t z) {
+                              const glm::dmat4& camera_from_world, std::uint32_t x, std::uint32_t y,
+                              std::uint32_t z) {
   const double voxel_m = static_cast<double>(volume.size_m) / volume.resolution;
   const glm::dvec4 world((x + 0.5) * voxel_m, (y + 0.5) * voxel_m, (z + 0.5) * voxel_m, 1.0);
   const glm::dvec3 c(camera_from_world * world);
@@ -76,9 +111,9 @@ VoxelProjection project_voxel(const VolumeDesc& volume, const CameraK& k,
 }
 
 void integrate_reference(std::span<std::uint32_t> voxels, const VolumeDesc& volume,
-                         std::span<const float> depth_m, std::uint32_t width,
-                         std::uint32_t height, const CameraK& k,
-                         const glm::dmat4& camera_from_world, double mu_m, double max_weight) {
+                         std::span<const float> depth_m, std::uint32_t width, std::uint32_t height,
+                         const CameraK& k, const glm::dmat4& camera_from_world, double mu_m,
+                         double max_weight) {
   const std::size_t r = volume.resolution;
   make_grid(voxels, volume);
   check_map(depth_m.size(), width, height, "the depth map");
@@ -90,8 +125,7 @@ void integrate_reference(std::span<std::uint32_t> voxels, const VolumeDesc& volu
         if (pos.z < 0.0001) {
           continue;
         }
-        if (p.pixel.x < 0 || p.pixel.x > width - 1.0 || p.pixel.y < 0 ||
-            p.pixel.y > height - 1.0) {
+        if (p.pixel.x < 0 || p.pixel.x > width - 1.0 || p.pixel.y < 0 || p.pixel.y > height - 1.0) {
           continue;
         }
         const auto px = static_cast<std::size_t>(p.pixel.x);
@@ -158,11 +192,9 @@ glm::dvec3 volume_grad_reference(std::span<const std::uint32_t> voxels, const Vo
   glm::dvec3 gradient;
   for (int axis = 0; axis < 3; ++axis) {
     auto at = [&](int cx, int cy, int cz) { return central(axis, cx, cy, cz); };
-    gradient[axis] = lerp(lerp(lerp(at(0, 0, 0), at(1, 0, 0), f.x),
-                               lerp(at(0, 1, 0), at(1, 1, 0), f.x), f.y),
-                          lerp(lerp(at(0, 0, 1), at(1, 0, 1), f.x),
-                               lerp(at(0, 1, 1), at(1, 1, 1), f.x), f.y),
-                          f.z);
+    gradient[axis] = lerp(
+        lerp(lerp(at(0, 0, 0), at(1, 0, 0), f.x), lerp(at(0, 1, 0), at(1, 1, 0), f.x), f.y),
+        lerp(lerp(at(0, 0, 1), at(1, 0, 1), f.x), lerp(at(0, 1, 1), at(1, 1, 1), f.x), f.y), f.z);
   }
   return gradient * (g.size_m / g.resolution * 0.5 / kTsdfScale);
 }
@@ -286,13 +318,26 @@ glm::uvec3 gs2rgb_reference(double h) {
   const double mid2 = v - vsf;
   glm::dvec3 rgb(0);
   switch (sextant) {
-    case 0: rgb = {v, mid1, m}; break;
-    case 1: rgb = {mid2, v, m}; break;
-    case 2: rgb = {m, v, mid1}; break;
-    case 3: rgb = {m, mid2, v}; break;
-    case 4: rgb = {mid1, m, v}; break;
-    case 5: rgb = {v, m, mid2}; break;
-    default: break;
+    case 0:
+      rgb = {v, mid1, m};
+      break;
+    case 1:
+      rgb = {mid2, v, m};
+      break;
+    case 2:
+      rgb = {m, v, mid1};
+      break;
+    case 3:
+      rgb = {m, mid2, v};
+      break;
+    case 4:
+      rgb = {mid1, m, v};
+      break;
+    case 5:
+      rgb = {v, m, mid2};
+      break;
+    default:
+      break;
   }
   return glm::uvec3(rgb * 255.0);
 }
@@ -319,13 +364,27 @@ std::vector<std::uint32_t> render_track_reference(std::span<const TrackData> tra
   std::vector<std::uint32_t> out(track.size());
   for (std::size_t i = 0; i < track.size(); ++i) {
     switch (track[i].result) {
-      case kTrackOk: out[i] = pack_rgba(128, 128, 128); break;
-      case kTrackNoInput: out[i] = pack_rgba(0, 0, 0); break;
-      case kTrackNotInImage: out[i] = pack_rgba(255, 0, 0); break;
-      case kTrackNoReference: out[i] = pack_rgba(0, 255, 0); break;
-      case kTrackTooFar: out[i] = pack_rgba(0, 0, 255); break;
-      case kTrackWrongNormal: out[i] = pack_rgba(255, 255, 0); break;
-      default: out[i] = pack_rgba(255, 128, 128); break;
+      case kTrackOk:
+        out[i] = pack_rgba(128, 128, 128);
+        break;
+      case kTrackNoInput:
+        out[i] = pack_rgba(0, 0, 0);
+        break;
+      case kTrackNotInImage:
+        out[i] = pack_rgba(255, 0, 0);
+        break;
+      case kTrackNoReference:
+        out[i] = pack_rgba(0, 255, 0);
+        break;
+      case kTrackTooFar:
+        out[i] = pack_rgba(0, 0, 255);
+        break;
+      case kTrackWrongNormal:
+        out[i] = pack_rgba(255, 255, 0);
+        break;
+      default:
+        out[i] = pack_rgba(255, 128, 128);
+        break;
     }
   }
   return out;

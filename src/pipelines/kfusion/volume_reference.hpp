@@ -18,6 +18,11 @@ std::uint32_t pack_voxel(double tsdf, double weight);
 double voxel_tsdf(std::uint32_t voxel);  // in [-1, 1]
 std::uint32_t voxel_weight(std::uint32_t voxel);
 
+// The brick map of `voxels` (volume.hpp): kBrickFree where every voxel of the brick's region holds
+// kBrickFreeUnits or more, else kBrickOccupied.
+std::vector<std::int32_t> brick_map_reference(std::span<const std::uint32_t> voxels,
+                                              const VolumeDesc& volume);
+
 // Where integrate sends voxel (x, y, z): its centre in the camera, and SLAMBench's pixel
 // coordinate (u + 0.5, v + 0.5), whose integer part is the depth pixel it reads.
 struct VoxelProjection {
@@ -25,14 +30,14 @@ struct VoxelProjection {
   glm::dvec2 pixel;
 };
 VoxelProjection project_voxel(const VolumeDesc& volume, const CameraK& k,
-                              const glm::dmat4& camera_from_world, std::uint32_t x,
-                              std::uint32_t y, std::uint32_t z);
+                              const glm::dmat4& camera_from_world, std::uint32_t x, std::uint32_t y,
+                              std::uint32_t z);
 
 // integrateKernel over every voxel (no frustum clipping: that is the shader's schedule).
 void integrate_reference(std::span<std::uint32_t> voxels, const VolumeDesc& volume,
-                         std::span<const float> depth_m, std::uint32_t width,
-                         std::uint32_t height, const CameraK& k,
-                         const glm::dmat4& camera_from_world, double mu_m, double max_weight);
+                         std::span<const float> depth_m, std::uint32_t width, std::uint32_t height,
+                         const CameraK& k, const glm::dmat4& camera_from_world, double mu_m,
+                         double max_weight);
 
 // Volume::interp and Volume::grad.
 double volume_interp_reference(std::span<const std::uint32_t> voxels, const VolumeDesc& volume,
@@ -56,8 +61,7 @@ std::vector<std::uint32_t> render_volume_reference(std::uint32_t width, std::uin
                                                    std::span<const std::uint32_t> voxels,
                                                    const VolumeDesc& volume,
                                                    const glm::dmat4& world_from_camera,
-                                                   const RenderVolumePush& params,
-                                                   Shading shading);
+                                                   const RenderVolumePush& params, Shading shading);
 
 // SLAMBench's gs2rgb: h in [0, 1] to its colour ramp, components 0..255.
 glm::uvec3 gs2rgb_reference(double h);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
 #include <memory>
 #include <random>
 #include <string>
@@ -59,7 +61,9 @@ glm::dvec3 pixel_ray(const CameraK& k, double x, double y) {
   return {(x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0};
 }
 
-double voxel_m(const VolumeDesc& v) { return static_cast<double>(v.size_m) / v.resolution; }
+double voxel_m(const VolumeDesc& v) {
+  return static_cast<double>(v.size_m) / v.resolution;
+}
 
 std::size_t voxel_count(const VolumeDesc& v) {
   return static_cast<std::size_t>(v.resolution) * v.resolution * v.resolution;
@@ -67,18 +71,23 @@ std::size_t voxel_count(const VolumeDesc& v) {
 
 // ---- integrate -----------------------------------------------------------------------------
 
-std::vector<std::uint32_t> run_integrate(const VolumeDesc& volume,
-                                         const std::vector<std::uint32_t>& prior,
-                                         const std::vector<float>& depth, std::uint32_t width,
-                                         std::uint32_t height, const CameraK& k,
-                                         const glm::dmat4& world_from_camera, float mu_m,
-                                         int repeats = 1) {
+// The volume and its brick map after integrate.
+struct Fused {
+  std::vector<std::uint32_t> voxels;
+  std::vector<std::int32_t> bricks;
+};
+
+Fused run_integrate(const VolumeDesc& volume, const Fused& prior, const std::vector<float>& depth,
+                    std::uint32_t width, std::uint32_t height, const CameraK& k,
+                    const glm::dmat4& world_from_camera, float mu_m, int repeats = 1) {
   vk::Context& context = test::context();
   vk::Kernel kernel(context, kfusion::integrate_desc(volume, width, height));
-  vk::Buffer voxels(context, "volume", prior.size() * 4, vk::Tier::Dram);
+  vk::Buffer voxels(context, "volume", prior.voxels.size() * 4, vk::Tier::Dram);
+  vk::Buffer bricks(context, "bricks", prior.bricks.size() * 4, vk::Tier::Dram);
   vk::Buffer depth_buffer(context, "depth_m", depth.size() * 4, vk::Tier::Dram);
   vk::Buffer view(context, "view", sizeof(ViewParams), vk::Tier::Host);
-  voxels.upload(std::span<const std::uint32_t>(prior));
+  voxels.upload(std::span<const std::uint32_t>(prior.voxels));
+  bricks.upload(std::span<const std::int32_t>(prior.bricks));
   depth_buffer.upload(std::span<const float>(depth));
   const ViewParams params = kfusion::make_view_params(world_from_camera);
   view.upload(&params, sizeof(params));
@@ -88,13 +97,32 @@ std::vector<std::uint32_t> run_integrate(const VolumeDesc& volume,
   vk::Graph graph(context, "integrate");
   graph.dispatch("kfusion/integrate", kernel, kfusion::integrate_groups(volume))
       .read_write(0, voxels)
-      .read(1, depth_buffer)
-      .read(2, view)
+      .read_write(1, bricks)
+      .read(2, depth_buffer)
+      .read(3, view)
       .push(push);
   for (int i = 0; i < repeats; ++i) {
     graph.run();
   }
-  return voxels.download_as<std::uint32_t>(prior.size());
+  return {voxels.download_as<std::uint32_t>(prior.voxels.size()),
+          bricks.download_as<std::int32_t>(prior.bricks.size())};
+}
+
+// The brick map's promise (volume.hpp): a free brick has no voxel under kBrickFreeUnits in its
+// region. Returns the bricks that break it, and counts the bricks that are free.
+std::size_t broken_bricks(const Fused& fused, const VolumeDesc& volume, std::size_t& free) {
+  const std::vector<std::int32_t> exact = kfusion::brick_map_reference(fused.voxels, volume);
+  std::size_t broken = 0;
+  free = 0;
+  for (std::size_t b = 0; b < exact.size(); ++b) {
+    if (fused.bricks[b] == kfusion::kBrickFree) {
+      ++free;
+      broken += exact[b] != kfusion::kBrickFree;
+    } else if (fused.bricks[b] != kfusion::kBrickOccupied) {
+      ++broken;  // neither value
+    }
+  }
+  return broken;
 }
 
 // A voxel whose result single and double precision may legitimately disagree on: its projection
@@ -104,12 +132,10 @@ std::vector<std::uint32_t> run_integrate(const VolumeDesc& volume,
 // u = fx x / z + cx by fx * 3e-7 * (1 + |x / z|) / z, under 1e-4 px here; 1e-3 px leaves margin.
 constexpr double kEdgePx = 1e-3;
 
-bool ambiguous_voxel(const VolumeDesc& volume, const std::vector<float>& depth,
-                     std::uint32_t width, std::uint32_t height, const CameraK& k,
-                     const glm::dmat4& camera_from_world, double mu_m, std::uint32_t x,
-                     std::uint32_t y, std::uint32_t z) {
-  const kfusion::VoxelProjection p =
-      kfusion::project_voxel(volume, k, camera_from_world, x, y, z);
+bool ambiguous_voxel(const VolumeDesc& volume, const std::vector<float>& depth, std::uint32_t width,
+                     std::uint32_t height, const CameraK& k, const glm::dmat4& camera_from_world,
+                     double mu_m, std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  const kfusion::VoxelProjection p = kfusion::project_voxel(volume, k, camera_from_world, x, y, z);
   if (p.camera_m.z < 0.001) {
     return true;
   }
@@ -121,8 +147,8 @@ bool ambiguous_voxel(const VolumeDesc& volume, const std::vector<float>& depth,
   if (p.pixel.x < 0 || p.pixel.x > width - 1.0 || p.pixel.y < 0 || p.pixel.y > height - 1.0) {
     return false;
   }
-  const double d = depth[static_cast<std::size_t>(p.pixel.x) +
-                         static_cast<std::size_t>(p.pixel.y) * width];
+  const double d =
+      depth[static_cast<std::size_t>(p.pixel.x) + static_cast<std::size_t>(p.pixel.y) * width];
   const glm::dvec3& c = p.camera_m;
   const double diff =
       (d - c.z) * std::sqrt(1 + (c.x / c.z) * (c.x / c.z) + (c.y / c.z) * (c.y / c.z));
@@ -133,7 +159,8 @@ bool ambiguous_voxel(const VolumeDesc& volume, const std::vector<float>& depth,
 // Integrate against its reference: a random depth map (with holes) from a random pose into a
 // 64^3 volume of random prior content (random tsdf and weights 0..max, so a voxel the kernel fails
 // to update keeps a value the reference changed). Voxels the reference leaves alone must be bit
-// for bit unchanged.
+// for bit unchanged. Every other trial the prior is mostly free space (tsdf 1) with random
+// voxels in a tenth of it, so that the brick map has free bricks for integrate to keep honest.
 TEST(KfusionVolume, IntegrateMatchesTheCpuReference) {
   std::mt19937 rng = make_rng();
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -160,25 +187,49 @@ TEST(KfusionVolume, IntegrateMatchesTheCpuReference) {
       d = u(rng) < 0.15 ? 0.0f : static_cast<float>(centre_depth + (u(rng) - 0.5) * 2.0);
       d = std::max(d, 0.0f);
     }
+    const bool mostly_free = trial % 2 == 1;
+    const std::uint32_t side = volume.resolution / kfusion::kBrickVoxels;
+    std::vector<bool> random_brick(kfusion::brick_count(volume), true);
+    if (mostly_free) {
+      for (std::size_t b = 0; b < random_brick.size(); ++b) {
+        random_brick[b] = u(rng) < 0.1;
+      }
+    }
     std::vector<std::uint32_t> prior(voxel_count(volume));
-    for (std::uint32_t& v : prior) {
-      v = kfusion::pack_voxel(u(rng) * 2 - 1, std::floor(u(rng) * 101));
+    for (std::size_t i = 0; i < prior.size(); ++i) {
+      const std::size_t r = volume.resolution;
+      const std::size_t b =
+          (i % r) / 8 + ((i / r) % r) / 8 * side + (i / (r * r)) / 8 * side * side;
+      const double tsdf = random_brick[b] ? u(rng) * 2 - 1 : 1.0;
+      prior[i] = kfusion::pack_voxel(tsdf, std::floor(u(rng) * 101));
     }
     std::vector<std::uint32_t> expected = prior;
-    kfusion::integrate_reference(expected, volume, depth, width, height, k, camera_from_world,
-                                 mu_m, kfusion::kMaxWeight);
-    const std::vector<std::uint32_t> got =
-        run_integrate(volume, prior, depth, width, height, k, world_from_camera, mu_m);
+    kfusion::integrate_reference(expected, volume, depth, width, height, k, camera_from_world, mu_m,
+                                 kfusion::kMaxWeight);
+    const Fused before{prior, kfusion::brick_map_reference(prior, volume)};
+    const Fused fused =
+        run_integrate(volume, before, depth, width, height, k, world_from_camera, mu_m);
+    const std::vector<std::uint32_t>& got = fused.voxels;
+    std::size_t free = 0, free_before = 0;
+    EXPECT_EQ(broken_bricks(fused, volume, free), 0u);
+    EXPECT_EQ(broken_bricks(before, volume, free_before), 0u);
+    for (std::size_t b = 0; b < fused.bricks.size(); ++b) {
+      ASSERT_LE(fused.bricks[b], before.bricks[b]) << "brick " << b << " was raised";
+    }
+    if (mostly_free) {
+      // Otherwise the check above shows nothing: integrate must have lowered free bricks.
+      EXPECT_GT(free_before, free + 10);
+    }
 
-    std::size_t updated = 0, untouched_changed = 0, rounding = 0, mismatched = 0,
-                unexplained = 0, ambiguous = 0;
+    std::size_t updated = 0, untouched_changed = 0, rounding = 0, mismatched = 0, unexplained = 0,
+                ambiguous = 0;
     const std::uint32_t r = volume.resolution;
     for (std::uint32_t z = 0; z < r; ++z) {
       for (std::uint32_t y = 0; y < r; ++y) {
         for (std::uint32_t x = 0; x < r; ++x) {
           const std::size_t i = x + (y + static_cast<std::size_t>(z) * r) * r;
-          const bool amb = ambiguous_voxel(volume, depth, width, height, k, camera_from_world,
-                                           mu_m, x, y, z);
+          const bool amb =
+              ambiguous_voxel(volume, depth, width, height, k, camera_from_world, mu_m, x, y, z);
           ambiguous += amb;
           updated += expected[i] != prior[i];
           if (got[i] == expected[i]) {
@@ -187,8 +238,9 @@ TEST(KfusionVolume, IntegrateMatchesTheCpuReference) {
           // tsdf tolerance, in int16 units: sdf = diff / mu in float carries ~1e-6 m / 0.1 m =
           // 1e-5 (0.33 units), the running average adds a few ulp, and truncation toward zero
           // turns any error into up to one more unit: 2 units (6e-5).
-          const int dt = std::abs(static_cast<int>(static_cast<std::int16_t>(got[i] & 0xFFFF)) -
-                                  static_cast<int>(static_cast<std::int16_t>(expected[i] & 0xFFFF)));
+          const int dt =
+              std::abs(static_cast<int>(static_cast<std::int16_t>(got[i] & 0xFFFF)) -
+                       static_cast<int>(static_cast<std::int16_t>(expected[i] & 0xFFFF)));
           if ((got[i] >> 16) == (expected[i] >> 16) && dt <= 2 && expected[i] != prior[i]) {
             ++rounding;
             continue;
@@ -212,8 +264,10 @@ TEST(KfusionVolume, IntegrateMatchesTheCpuReference) {
         }
       }
     }
-    std::printf("trial %d: %zu updated, %zu within rounding, %zu mismatched (%zu near an edge)\n",
-                trial, updated, rounding, mismatched, ambiguous);
+    std::printf(
+        "trial %d: %zu updated, %zu within rounding, %zu mismatched (%zu near an edge), bricks "
+        "free %zu before, %zu after of %zu\n",
+        trial, updated, rounding, mismatched, ambiguous, free_before, free, fused.bricks.size());
     // The test means something only if the view covers a good part of the volume.
     EXPECT_GT(updated, voxel_count(volume) / 50);
     EXPECT_EQ(unexplained, 0u);
@@ -301,6 +355,7 @@ struct RaycastSetup {
   AnalyticScene scene;
   glm::dmat4 world_from_camera{1.0};
   std::vector<std::uint32_t> voxels;
+  std::vector<std::int32_t> bricks;
 };
 
 RaycastSetup random_raycast_setup(std::mt19937& rng) {
@@ -311,6 +366,7 @@ RaycastSetup random_raycast_setup(std::mt19937& rng) {
   const glm::dvec3 target(0.8 + 0.1 * u(rng), 0.8 + 0.1 * u(rng), 1.0);
   s.world_from_camera = look_at(eye, target, 0.3 * u(rng));
   s.voxels = sample_volume(s.scene, s.volume, s.mu_m);
+  s.bricks = kfusion::brick_map_reference(s.voxels, s.volume);
   return s;
 }
 
@@ -318,15 +374,18 @@ struct RaycastMaps {
   std::vector<glm::vec4> vertex, normal;
 };
 
-RaycastMaps run_raycast(const RaycastSetup& s, kfusion::RayTile tile = {}) {
+RaycastMaps run_raycast(const RaycastSetup& s, kfusion::RayTile tile = {},
+                        const RaycastPush* push = nullptr) {
   vk::Context& context = test::context();
   vk::Kernel kernel(context, kfusion::raycast_desc(s.volume, s.width, s.height, tile));
   const std::size_t pixels = static_cast<std::size_t>(s.width) * s.height;
   vk::Buffer voxels(context, "volume", s.voxels.size() * 4, vk::Tier::Dram);
+  vk::Buffer bricks(context, "bricks", s.bricks.size() * 4, vk::Tier::Dram);
   vk::Buffer view(context, "view", sizeof(ViewParams), vk::Tier::Host);
   vk::Buffer vertex(context, "vertex", pixels * 16, vk::Tier::Dram);
   vk::Buffer normal(context, "normal", pixels * 16, vk::Tier::Dram);
   voxels.upload(std::span<const std::uint32_t>(s.voxels));
+  bricks.upload(std::span<const std::int32_t>(s.bricks));
   const ViewParams params = kfusion::make_view_params(s.world_from_camera);
   view.upload(&params, sizeof(params));
   vertex.fill(kNanPoison);
@@ -334,10 +393,11 @@ RaycastMaps run_raycast(const RaycastSetup& s, kfusion::RayTile tile = {}) {
   vk::Graph graph(context, "raycast");
   graph.dispatch("kfusion/raycast", kernel, kfusion::ray_groups(s.width, s.height, tile))
       .read(0, voxels)
-      .read(1, view)
-      .write(2, vertex)
-      .write(3, normal)
-      .push(kfusion::raycast_push(s.volume, s.k, static_cast<float>(s.mu_m)));
+      .read(1, bricks)
+      .read(2, view)
+      .write(3, vertex)
+      .write(4, normal)
+      .push(push ? *push : kfusion::raycast_push(s.volume, s.k, static_cast<float>(s.mu_m)));
   graph.run();
   return {vertex.download_as<glm::vec4>(pixels), normal.download_as<glm::vec4>(pixels)};
 }
@@ -421,6 +481,60 @@ TEST(KfusionVolume, RaycastFindsTheAnalyticSurface) {
   }
 }
 
+// The brick map only saves reads: raycasting with it and with a map that skips nothing gives the
+// same bits, on the analytic scene and on one fused by integrate.
+bool same_maps(const RaycastMaps& a, const RaycastMaps& b) {
+  return std::memcmp(a.vertex.data(), b.vertex.data(), a.vertex.size() * 16) == 0 &&
+         std::memcmp(a.normal.data(), b.normal.data(), a.normal.size() * 16) == 0;
+}
+
+TEST(KfusionVolume, RaycastGivesTheSameBitsWithAndWithoutTheBrickMap) {
+  std::mt19937 rng = make_rng();
+  RaycastSetup s = random_raycast_setup(rng);
+  std::size_t free = 0;
+  for (std::int32_t b : s.bricks) {
+    free += b == kfusion::kBrickFree;
+  }
+  ASSERT_GT(free, s.bricks.size() / 2) << "the map would skip little: the test shows nothing";
+  // With SLAMBench's large step (0.75 mu) the crossing rarely comes right after a sample the map
+  // skipped, whose f the refinement then needs; with 2 mu it often does.
+  RaycastPush long_steps = kfusion::raycast_push(s.volume, s.k, static_cast<float>(s.mu_m));
+  long_steps.largestep_m = static_cast<float>(2 * s.mu_m);
+  const RaycastMaps with_map = run_raycast(s);
+  const RaycastMaps long_with_map = run_raycast(s, {}, &long_steps);
+  s.bricks.assign(s.bricks.size(), kfusion::kBrickOccupied);
+  EXPECT_TRUE(same_maps(with_map, run_raycast(s)));
+  EXPECT_TRUE(same_maps(long_with_map, run_raycast(s, {}, &long_steps)));
+
+  // A scene fused from depth maps of the analytic one, seen from two poses.
+  const RaycastSetup t = random_raycast_setup(rng);
+  Fused fused{std::vector<std::uint32_t>(voxel_count(t.volume), kfusion::pack_voxel(1.0, 0)),
+              std::vector<std::int32_t>(kfusion::brick_count(t.volume), kfusion::kBrickFree)};
+  for (int view = 0; view < 2; ++view) {
+    const glm::dmat4 pose =
+        glm::translate(glm::dmat4(1.0), glm::dvec3(0.1 * view, -0.05 * view, 0)) *
+        t.world_from_camera;
+    const glm::dvec3 origin(pose[3]);
+    std::vector<float> depth(t.width * t.height);
+    for (std::uint32_t y = 0; y < t.height; ++y) {
+      for (std::uint32_t x = 0; x < t.width; ++x) {
+        bool grazing = false;
+        const double z =
+            t.scene.intersect(origin, glm::dmat3(pose) * pixel_ray(t.k, x, y), 0, grazing);
+        depth[x + y * t.width] = static_cast<float>(z);
+      }
+    }
+    fused = run_integrate(t.volume, fused, depth, t.width, t.height, t.k, pose,
+                          static_cast<float>(t.mu_m));
+  }
+  RaycastSetup u = t;
+  u.voxels = fused.voxels;
+  u.bricks = fused.bricks;
+  const RaycastMaps fused_with_map = run_raycast(u);
+  u.bricks.assign(u.bricks.size(), kfusion::kBrickOccupied);
+  EXPECT_TRUE(same_maps(fused_with_map, run_raycast(u)));
+}
+
 TEST(KfusionVolume, RaycastMatchesTheCpuReference) {
   std::mt19937 rng = make_rng();
   const kfusion::RayTile tiles[] = {{32, 4}, {160, 4}, {8, 8}};
@@ -475,17 +589,20 @@ std::vector<std::uint32_t> run_render_volume(const RaycastSetup& s, kfusion::Sha
   vk::Kernel kernel(context, kfusion::render_volume_desc(s.volume, s.width, s.height, shading));
   const std::size_t pixels = static_cast<std::size_t>(s.width) * s.height;
   vk::Buffer voxels(context, "volume", s.voxels.size() * 4, vk::Tier::Dram);
+  vk::Buffer bricks(context, "bricks", s.bricks.size() * 4, vk::Tier::Dram);
   vk::Buffer view(context, "view", sizeof(ViewParams), vk::Tier::Host);
   vk::Buffer rgba(context, "rgba", pixels * 4, vk::Tier::Dram);
   voxels.upload(std::span<const std::uint32_t>(s.voxels));
+  bricks.upload(std::span<const std::int32_t>(s.bricks));
   const ViewParams params = kfusion::make_view_params(s.world_from_camera);
   view.upload(&params, sizeof(params));
   rgba.fill(kPoison);
   vk::Graph graph(context, "render_volume");
   graph.dispatch("kfusion/render_volume", kernel, kfusion::ray_groups(s.width, s.height))
       .read(0, voxels)
-      .read(1, view)
-      .write(2, rgba)
+      .read(1, bricks)
+      .read(2, view)
+      .write(3, rgba)
       .push(push);
   graph.run();
   return rgba.download_as<std::uint32_t>(pixels);
@@ -509,9 +626,8 @@ TEST(KfusionVolume, RenderVolumeMatchesTheCpuReference) {
     kfusion::RenderVolumePush push =
         kfusion::render_volume_push(s.volume, s.k, static_cast<float>(s.mu_m));
     // A light near the camera, so most of the surface is lit, and a random ambient.
-    push.light_m = glm::vec4(glm::vec3(s.world_from_camera[3]) +
-                                 glm::vec3(u(rng), u(rng), u(rng)) * 0.3f,
-                             0.0f);
+    push.light_m = glm::vec4(
+        glm::vec3(s.world_from_camera[3]) + glm::vec3(u(rng), u(rng), u(rng)) * 0.3f, 0.0f);
     push.ambient = glm::vec4(glm::vec3(0.1f + 0.1f * static_cast<float>(u(rng))), 0.0f);
     const std::vector<std::uint32_t> got = run_render_volume(s, shading, push);
     const std::vector<std::uint32_t> expected = kfusion::render_volume_reference(
@@ -564,8 +680,8 @@ TEST(KfusionVolume, RenderDepthMatchesTheCpuReference) {
     // gs2rgb's ramp in float against double, truncated to 0..255: one level at most. The ramp is
     // continuous across its sextants, so a sextant decided differently moves it by no more.
     ASSERT_LE(max_channel_difference(got[i], expected[i]), 1)
-        << "pixel " << i << " depth " << depth[i] << ": got " << std::hex << got[i]
-        << " expected " << expected[i];
+        << "pixel " << i << " depth " << depth[i] << ": got " << std::hex << got[i] << " expected "
+        << expected[i];
   }
   EXPECT_EQ(got[0], kfusion::pack_rgba(191, 63, 63));  // the ramp's start, (0.75, 0.25, 0.25)
   EXPECT_EQ(got[1], kfusion::pack_rgba(255, 255, 255));
@@ -647,7 +763,8 @@ TEST(KfusionVolume, IntegrateThenRaycastReproducesThePlaneDepth) {
     }
   }
   // SLAMBench's initial volume: tsdf 1, weight 0.
-  const std::vector<std::uint32_t> empty(voxel_count(volume), kfusion::pack_voxel(1.0, 0));
+  const Fused empty{std::vector<std::uint32_t>(voxel_count(volume), kfusion::pack_voxel(1.0, 0)),
+                    std::vector<std::int32_t>(kfusion::brick_count(volume), kfusion::kBrickFree)};
   RaycastSetup s;
   s.volume = volume;
   s.mu_m = mu_m;
@@ -655,7 +772,13 @@ TEST(KfusionVolume, IntegrateThenRaycastReproducesThePlaneDepth) {
   s.height = height;
   s.k = k;
   s.world_from_camera = world_from_camera;
-  s.voxels = run_integrate(volume, empty, depth, width, height, k, world_from_camera, mu_m, 3);
+  const Fused fused =
+      run_integrate(volume, empty, depth, width, height, k, world_from_camera, mu_m, 3);
+  std::size_t free = 0;
+  EXPECT_EQ(broken_bricks(fused, volume, free), 0u);
+  EXPECT_LT(free, kfusion::brick_count(volume)) << "the plane lowered no brick";
+  s.voxels = fused.voxels;
+  s.bricks = fused.bricks;
   const RaycastMaps maps = run_raycast(s);
 
   const double h = voxel_m(volume);
@@ -738,6 +861,8 @@ TEST(KfusionVolume, DISABLED_TimesTheKernelsAt320x240And256Cubed) {
   }
   const std::size_t pixels = depth.size();
   vk::Buffer voxels(context, "volume", voxel_count(volume) * 4, vk::Tier::Dram);
+  vk::Buffer bricks(context, "bricks", kfusion::brick_count(volume) * 4, vk::Tier::Dram);
+  vk::Buffer no_bricks(context, "no bricks", kfusion::brick_count(volume) * 4, vk::Tier::Dram);
   vk::Buffer depth_buffer(context, "depth_m", pixels * 4, vk::Tier::Dram);
   vk::Buffer track_buffer(context, "track", pixels * sizeof(TrackData), vk::Tier::Dram);
   vk::Buffer view(context, "view", sizeof(ViewParams), vk::Tier::Host);
@@ -745,6 +870,8 @@ TEST(KfusionVolume, DISABLED_TimesTheKernelsAt320x240And256Cubed) {
   vk::Buffer normal(context, "normal", pixels * 16, vk::Tier::Dram);
   vk::Buffer rgba(context, "rgba", pixels * 4, vk::Tier::Dram);
   voxels.fill(kfusion::pack_voxel(1.0, 0));
+  bricks.fill(static_cast<std::uint32_t>(kfusion::kBrickFree));
+  no_bricks.fill(static_cast<std::uint32_t>(kfusion::kBrickOccupied));
   depth_buffer.upload(std::span<const float>(depth));
   track_buffer.upload(std::span<const TrackData>(track));
   const ViewParams params = kfusion::make_view_params(pose);
@@ -761,24 +888,6 @@ TEST(KfusionVolume, DISABLED_TimesTheKernelsAt320x240And256Cubed) {
   for (const kfusion::RayTile& tile : tiles) {
     raycasts.emplace_back(context, kfusion::raycast_desc(volume, width, height, tile));
   }
-  // EXPERIMENT
-  std::vector<vk::Kernel> extra;
-  std::vector<std::string> extra_names;
-  if (const char* e = std::getenv("VOL_EXTRA")) {
-    std::string list = e;
-    std::size_t pos = 0;
-    while (pos < list.size()) {
-      std::size_t comma = list.find(',', pos);
-      if (comma == std::string::npos) comma = list.size();
-      extra_names.push_back(list.substr(pos, comma - pos));
-      pos = comma + 1;
-    }
-  }
-  for (const std::string& n : extra_names) {
-    vk::KernelDesc d = kfusion::raycast_desc(volume, width, height);
-    d.shader = "kfusion/" + n;
-    extra.emplace_back(context, d);
-  }
   vk::Kernel render_volume(context, kfusion::render_volume_desc(volume, width, height));
   vk::Kernel render_depth(context, kfusion::render_depth_desc(width, height));
   vk::Kernel render_track(context, kfusion::render_track_desc(width, height));
@@ -793,14 +902,16 @@ TEST(KfusionVolume, DISABLED_TimesTheKernelsAt320x240And256Cubed) {
   add("integrate (unclipped)")
       .dispatch("integrate (unclipped)", integrate_unclipped, kfusion::integrate_groups(volume))
       .read_write(0, voxels)
-      .read(1, depth_buffer)
-      .read(2, view)
+      .read_write(1, bricks)
+      .read(2, depth_buffer)
+      .read(3, view)
       .push(integrate_push);
   add("integrate")
       .dispatch("integrate", integrate, kfusion::integrate_groups(volume))
       .read_write(0, voxels)
-      .read(1, depth_buffer)
-      .read(2, view)
+      .read_write(1, bricks)
+      .read(2, depth_buffer)
+      .read(3, view)
       .push(integrate_push);
   for (std::size_t t = 0; t < raycasts.size(); ++t) {
     const std::string name =
@@ -808,25 +919,26 @@ TEST(KfusionVolume, DISABLED_TimesTheKernelsAt320x240And256Cubed) {
     add(name)
         .dispatch(name, raycasts[t], kfusion::ray_groups(width, height, tiles[t]))
         .read(0, voxels)
-        .read(1, view)
-        .write(2, vertex)
-        .write(3, normal)
+        .read(1, bricks)
+        .read(2, view)
+        .write(3, vertex)
+        .write(4, normal)
         .push(kfusion::raycast_push(volume, k));
   }
-  for (std::size_t t = 0; t < extra.size(); ++t) {
-    add(extra_names[t])
-        .dispatch(extra_names[t], extra[t], kfusion::ray_groups(width, height))
-        .read(0, voxels)
-        .read(1, view)
-        .write(2, vertex)
-        .write(3, normal)
-        .push(kfusion::raycast_push(volume, k));
-  }
+  add("raycast without bricks")
+      .dispatch("raycast without bricks", raycasts[0], kfusion::ray_groups(width, height))
+      .read(0, voxels)
+      .read(1, no_bricks)
+      .read(2, view)
+      .write(3, vertex)
+      .write(4, normal)
+      .push(kfusion::raycast_push(volume, k));
   add("render_volume")
       .dispatch("render_volume", render_volume, kfusion::ray_groups(width, height))
       .read(0, voxels)
-      .read(1, view)
-      .write(2, rgba)
+      .read(1, bricks)
+      .read(2, view)
+      .write(3, rgba)
       .push(kfusion::render_volume_push(volume, k));
   add("render_depth")
       .dispatch("render_depth", render_depth, kfusion::pixel_groups(width, height))
@@ -842,7 +954,7 @@ TEST(KfusionVolume, DISABLED_TimesTheKernelsAt320x240And256Cubed) {
     graphs[1]->run();
   }
   std::vector<std::vector<double>> cpu_ms(graphs.size());
-  const int runs = std::getenv("VOL_RUNS") ? std::atoi(std::getenv("VOL_RUNS")) : 10;
+  const int runs = 10;
   for (int run = 0; run < runs; ++run) {
     for (std::size_t g = 0; g < graphs.size(); ++g) {
       timespec a{}, b{};
@@ -873,9 +985,9 @@ TEST(KfusionVolume, RejectsShapesItCannotRun) {
   EXPECT_THROW(kfusion::integrate_desc({256, 0.0f}, 320, 240), Error);
   EXPECT_THROW(kfusion::raycast_desc({256, 4.8f}, 0, 240), Error);
   EXPECT_THROW(kfusion::raycast_desc({256, 4.8f}, 320, 240, {12, 4}), Error);
-  EXPECT_THROW(kfusion::render_volume_desc({256, 4.8f}, 320, 240, kfusion::Shading::Lambert,
-                                           {64, 32}),
-               Error);
+  EXPECT_THROW(
+      kfusion::render_volume_desc({256, 4.8f}, 320, 240, kfusion::Shading::Lambert, {64, 32}),
+      Error);
   EXPECT_THROW(kfusion::render_depth_desc(320, 9000), Error);
   try {
     kfusion::raycast_desc({256, 4.8f}, 320, 240, {12, 4});
