@@ -7,21 +7,21 @@
 layout(local_size_x = REDUCE_LOCAL_SIZE) in;
 layout(constant_id = 0) const uint GROUPS = 75;
 
-layout(std430, binding = 0) readonly buffer Partials { float partials[]; };
-layout(std430, binding = 1) writeonly buffer Reduction { float reduction[REDUCE_SIZE]; };
+layout(std430, binding = 0) readonly buffer Partials { vec4 partials[]; };
+layout(std430, binding = 1) writeonly buffer Reduction { vec4 reduction[REDUCE_VEC4S]; };
 
 void main() {
-  float sums[REDUCE_SIZE];
-  for (uint k = 0u; k < REDUCE_SIZE; ++k) {
-    sums[k] = 0.0;
+  vec4 sums[REDUCE_VEC4S];
+  for (uint k = 0u; k < REDUCE_VEC4S; ++k) {
+    sums[k] = vec4(0.0);
   }
   for (uint g = gl_LocalInvocationIndex; g < GROUPS; g += REDUCE_LOCAL_SIZE) {
-    for (uint k = 0u; k < REDUCE_SIZE; ++k) {
-      sums[k] += partials[g * REDUCE_SIZE + k];
+    for (uint k = 0u; k < REDUCE_VEC4S; ++k) {
+      sums[k] += partials[g * REDUCE_VEC4S + k];
     }
   }
-  const float total = workgroup_tree_sum(sums);
-  if (gl_LocalInvocationIndex < REDUCE_SIZE) {
+  const vec4 total = workgroup_tree_sum(sums);
+  if (gl_LocalInvocationIndex < REDUCE_VEC4S) {
     reduction[gl_LocalInvocationIndex] = total;
   }
 }

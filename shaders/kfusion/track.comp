@@ -6,6 +6,9 @@
 //   error = n_ref . (v_ref - T v),  J = [n_ref, (T v) x n_ref]
 // (so that error(exp(x) T) ~ error - J x for the twist x = (translation, rotation)), or a failure
 // code. Failure rows are written in full (zero error and J) so the output is deterministic.
+// Beyond SLAMBench: a pixel whose vertex is zero (no depth) is "no input" too, as SLAMBench's
+// vertex2normal never looks at the centre pixel and may give it a normal; and a point behind the
+// reference camera is "not in image" rather than projected through it.
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(constant_id = 0) const uint IN_WIDTH = 320;
 layout(constant_id = 1) const uint IN_HEIGHT = 240;
@@ -34,50 +37,47 @@ const int TRACK_NO_REFERENCE = -3;
 const int TRACK_TOO_FAR = -4;
 const int TRACK_WRONG_NORMAL = -5;
 
-void write_row(uint i, float error, vec3 j_translation, vec3 j_rotation, int result) {
+// One pixel's association. One path for every pixel, the result code picked in SLAMBench's
+// order, and one store: on lavapipe's 8-lane SIMD an early return per code would run every
+// branch's store anyway.
+void track_pixel(uint i, mat4 world_from_camera, mat4 reference_view) {
+  const vec3 normal = in_normal[i].xyz;
+  const vec3 vertex = in_vertex[i].xyz;
+  const vec3 projected_vertex = (world_from_camera * vec4(vertex, 1.0)).xyz;
+  const vec3 camera_pixel = (reference_view * vec4(projected_vertex, 1.0)).xyz;
+  const vec2 proj = camera_pixel.xy / camera_pixel.z + 0.5;
+  // Written so that NaN and points behind the reference camera fail.
+  const bool in_image = camera_pixel.z > 0.0 && proj.x >= 0.0 &&
+                        proj.x <= float(REF_WIDTH - 1u) && proj.y >= 0.0 &&
+                        proj.y <= float(REF_HEIGHT - 1u);
+  const uint r = in_image ? uint(proj.y) * REF_WIDTH + uint(proj.x) : 0u;
+  const vec3 reference_normal = ref_normal[r].xyz;
+  const vec3 diff = ref_vertex[r].xyz - projected_vertex;
+  const vec3 projected_normal = mat3(world_from_camera) * normal;
+
+  int result = TRACK_OK;
+  if (normal.x == INVALID_NORMAL || vertex.z == 0.0) {
+    result = TRACK_NO_INPUT;
+  } else if (!in_image) {
+    result = TRACK_NOT_IN_IMAGE;
+  } else if (reference_normal.x == INVALID_NORMAL) {
+    result = TRACK_NO_REFERENCE;
+  } else if (length(diff) > DIST_THRESHOLD_M) {
+    result = TRACK_TOO_FAR;
+  } else if (dot(projected_normal, reference_normal) < NORMAL_THRESHOLD) {
+    result = TRACK_WRONG_NORMAL;
+  }
+  const bool ok = result == TRACK_OK;
+  const float error = ok ? dot(reference_normal, diff) : 0.0;
+  const vec3 j_translation = ok ? reference_normal : vec3(0.0);
+  const vec3 j_rotation = ok ? cross(projected_vertex, reference_normal) : vec3(0.0);
   track_words[2u * i] = floatBitsToUint(vec4(error, j_translation));
   track_words[2u * i + 1u] = uvec4(floatBitsToUint(j_rotation), uint(result));
 }
 
 void main() {
   const uvec2 pixel = gl_GlobalInvocationID.xy;
-  if (pixel.x >= IN_WIDTH || pixel.y >= IN_HEIGHT) {
-    return;
+  if (pixel.x < IN_WIDTH && pixel.y < IN_HEIGHT) {
+    track_pixel(pixel.y * IN_WIDTH + pixel.x, params.world_from_camera, params.reference_view);
   }
-  const uint i = pixel.y * IN_WIDTH + pixel.x;
-  const vec3 normal = in_normal[i].xyz;
-  const vec3 vertex = in_vertex[i].xyz;
-  if (normal.x == INVALID_NORMAL || vertex.z == 0.0) {
-    write_row(i, 0.0, vec3(0.0), vec3(0.0), TRACK_NO_INPUT);
-    return;
-  }
-  const vec3 projected_vertex = (params.world_from_camera * vec4(vertex, 1.0)).xyz;
-  const vec3 camera_pixel = (params.reference_view * vec4(projected_vertex, 1.0)).xyz;
-  const vec2 proj = camera_pixel.xy / camera_pixel.z + 0.5;
-  // Written so that NaN and points behind the reference camera fail.
-  const bool in_image = camera_pixel.z > 0.0 && proj.x >= 0.0 &&
-                        proj.x <= float(REF_WIDTH - 1u) && proj.y >= 0.0 &&
-                        proj.y <= float(REF_HEIGHT - 1u);
-  if (!in_image) {
-    write_row(i, 0.0, vec3(0.0), vec3(0.0), TRACK_NOT_IN_IMAGE);
-    return;
-  }
-  const uint r = uint(proj.y) * REF_WIDTH + uint(proj.x);
-  const vec3 reference_normal = ref_normal[r].xyz;
-  if (reference_normal.x == INVALID_NORMAL) {
-    write_row(i, 0.0, vec3(0.0), vec3(0.0), TRACK_NO_REFERENCE);
-    return;
-  }
-  const vec3 diff = ref_vertex[r].xyz - projected_vertex;
-  if (length(diff) > DIST_THRESHOLD_M) {
-    write_row(i, 0.0, vec3(0.0), vec3(0.0), TRACK_TOO_FAR);
-    return;
-  }
-  const vec3 projected_normal = mat3(params.world_from_camera) * normal;
-  if (dot(projected_normal, reference_normal) < NORMAL_THRESHOLD) {
-    write_row(i, 0.0, vec3(0.0), vec3(0.0), TRACK_WRONG_NORMAL);
-    return;
-  }
-  write_row(i, dot(reference_normal, diff), reference_normal,
-            cross(projected_vertex, reference_normal), TRACK_OK);
 }

@@ -89,8 +89,10 @@ vk::KernelDesc reduce_final_desc(std::uint32_t rows) {
 }
 
 std::uint64_t reduce_bram_bytes_per_group() {
-  const std::uint64_t additions = kReduceSize * (kReduceLocalSize - 1);
-  return 4 * (kReduceSize * kReduceLocalSize + 3 * additions + kReduceSize);
+  // In vec4s: the stores, then per tree addition two loads and a store, then the totals.
+  const std::uint64_t vec4s = kReduceSize / 4;
+  const std::uint64_t additions = vec4s * (kReduceLocalSize - 1);
+  return 16 * (vec4s * kReduceLocalSize + 3 * additions + vec4s);
 }
 
 std::uint32_t reduce_summation_depth(std::uint32_t rows) {
@@ -267,7 +269,6 @@ TrackingOutcome IcpTracker::track(Eigen::Matrix4d& pose, const Eigen::Matrix4d& 
     for (int i = 0; i < config_.pyramid_iterations[level]; ++i) {
       outcome.reduction = track_and_reduce(level, pose, view);
       ++outcome.iterations;
-      if (getenv("ICPDBG")) { auto x = solve_icp(outcome.reduction); fprintf(stderr, "L%zu it%d inl %g far %g wn %g oth %g err %g x %g %g %g %g %g %g\n", level, i, outcome.reduction[28], outcome.reduction[29], outcome.reduction[30], outcome.reduction[31], outcome.reduction[0], x(0), x(1), x(2), x(3), x(4), x(5)); }
       if (update_pose(pose, outcome.reduction, config_.icp_threshold)) {
         break;
       }

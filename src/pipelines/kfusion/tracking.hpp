@@ -72,11 +72,15 @@ constexpr std::uint32_t kReduceBramBytes = kReduceSize * kReduceLocalSize * 4;
 std::uint32_t reduce_groups(std::uint32_t rows);
 vk::KernelDesc reduce_desc(std::uint32_t rows);
 vk::KernelDesc reduce_final_desc(std::uint32_t rows);
-// Bytes one dispatch moves through the tree's shared memory: stores, then per level 2 loads and
+// Bytes one workgroup moves through the tree's shared memory: stores, then per level 2 loads and
 // a store per addition, then the 32 totals.
 std::uint64_t reduce_bram_bytes_per_group();
-// The most float additions any reduced value passes through (for the error bound
-// gamma_depth * sum |term| that tests use): in-order rows, tree, in-order partials, tree.
+// The most float additions any reduced value passes through: in-order rows, tree, in-order
+// partials, tree. Precision: each of the 28 sums is then within gamma_(depth + 1) * sum |term|
+// of the exact sum (one rounding of the product, depth additions; Higham 2002, 4.2), with
+// gamma_k = k u / (1 - k u), u = 2^-24. At 320x240 the depth is 16 + 6 + 2 + 6 = 30, so the
+// bound is 1.9e-6 of the sum of magnitudes (SLAMBench's float OpenMP sums run in order over
+// thousands of rows). The four counts are integers below 2^24, summed exactly.
 std::uint32_t reduce_summation_depth(std::uint32_t rows);
 
 // SLAMBench's getCameraMatrix: [fx 0 cx 0; 0 fy cy 0; 0 0 1 0; 0 0 0 1].

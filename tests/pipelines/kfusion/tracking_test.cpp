@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -177,7 +178,7 @@ vk::Buffer upload_map(vk::Context& context, const char* name, const std::vector<
 // pyramid level 1, every result code drawn.
 TEST(KfusionTracking, TrackMatchesTheCpuReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   const kfusion::TrackingConfig config;
   struct Case {
     std::uint32_t ref_w, ref_h, in_w, in_h;
@@ -243,7 +244,6 @@ TEST(KfusionTracking, TrackMatchesTheCpuReference) {
     }
     EXPECT_TRUE(std::isnan(got[n].error)) << "track wrote past its rows";
     EXPECT_LE(edge_cases, n / 500);
-    std::cerr << "edge " << edge_cases << " codes"; for (auto& [c, k] : codes) std::cerr << " " << c << ":" << k; std::cerr << "\n";
     for (int code : {1, -1, -2, -3, -4, -5}) {
       EXPECT_GE(codes[code], n / 50) << "result " << code << " was drawn too rarely to test";
     }
@@ -276,7 +276,7 @@ std::vector<TrackData> random_track_data(std::mt19937& rng, std::size_t n) {
 // reduce + reduce_final against a double-precision sum: counts exact, sums to float rounding.
 TEST(KfusionTracking, ReduceMatchesADoubleSum) {
   vk::Context& context = test::context();
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   for (std::uint32_t n : {1u, 1000u, 1024u, 19200u + 37u, 76800u}) {
     SCOPED_TRACE(std::to_string(n) + " rows");
     const std::vector<TrackData> rows = random_track_data(rng, n);
@@ -323,9 +323,6 @@ TEST(KfusionTracking, ReduceMatchesADoubleSum) {
     }
     const double d = kfusion::reduce_summation_depth(n) + 1;
     const double gamma = d * kFloatEps / (1 - d * kFloatEps);
-    double worst = 0;
-    for (int k = 0; k < 28; ++k) worst = std::max(worst, std::abs(got[k] - want[k]) / (gamma * magnitude[k] + 1e-30));
-    std::cerr << "reduce n " << n << " worst err/tol " << worst << " depth " << d << "\n";
     for (int k = 0; k < 28; ++k) {
       EXPECT_NEAR(got[k], want[k], gamma * magnitude[k] + 1e-30) << "sum " << k;
     }
@@ -369,7 +366,7 @@ TEST(KfusionTracking, Se3ExpMatchesTheClosedFormAndTheMatrixExponential) {
   // Against Eigen's matrix exponential (Pade) of the twist matrix, across the switch from the
   // Taylor series to the closed forms at |w| = 1e-3 and up to |w| near pi. Both are accurate to
   // a few ulp of the entries (at most about 3).
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   for (double angle : {0.0, 1e-9, 1e-5, 0.999e-3, 1.001e-3, 0.05, 1.0, 3.0}) {
     for (int trial = 0; trial < 4; ++trial) {
       Twist y;
@@ -402,7 +399,7 @@ Reduction reduction_of(const std::vector<Twist>& jacobians, const Twist& x) {
 }
 
 TEST(KfusionTracking, UpdatePoseSolvesTheNormalEquationsAndAppliesExpOnTheLeft) {
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Twist> jacobians(200);
   for (Twist& j : jacobians) {
@@ -425,16 +422,22 @@ TEST(KfusionTracking, UpdatePoseSolvesTheNormalEquationsAndAppliesExpOnTheLeft) 
   pose = start;
   EXPECT_TRUE(kfusion::update_pose(pose, reduction_of(jacobians, tiny), 1e-5));
 
-  // A direction no row constrains (rotation about x never appears): SVD leaves it at zero, as
-  // TooN's backsub(b, 1e6) does, instead of dividing by nothing.
-  for (Twist& j : jacobians) {
-    j(3) = 0;
+  // A direction no row constrains (rotation about x never appears), and one the rows constrain
+  // 1e4 times more weakly than the others (its singular value about 1e-8 of the largest, under
+  // the 1e-6 cut): SVD leaves both at zero, as TooN's backsub(b, 1e6) does, rather than dividing
+  // by nothing or by rounding noise. Dropping the weak direction moves the others by about 1e-4
+  // of it (its coupling), hence the looser tolerance there.
+  for (const double column_scale : {0.0, 1e-4}) {
+    std::vector<Twist> weak = jacobians;
+    for (Twist& j : weak) {
+      j(3) *= column_scale;
+    }
+    const Twist partial = kfusion::solve_icp(reduction_of(weak, x));
+    Twist expected = x;
+    expected(3) = 0;
+    EXPECT_LT((partial - expected).norm(), (column_scale == 0 ? 1e-5 : 1e-3) * x.norm())
+        << "column scale " << column_scale << ": " << partial.transpose();
   }
-  const Twist partial = kfusion::solve_icp(reduction_of(jacobians, x));
-  EXPECT_NEAR(partial(3), 0.0, 1e-12);
-  Twist expected = x;
-  expected(3) = 0;
-  EXPECT_LT((partial - expected).norm(), 1e-5 * x.norm());
 
   // No inliers: no step, and converged.
   pose = start;
@@ -446,7 +449,7 @@ TEST(KfusionTracking, CheckPoseRejectsFewInliersOrALargeResidual) {
   const kfusion::TrackingConfig config;
   const std::uint32_t w = 320, h = 240;
   const double pixels = w * h;
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   const Eigen::Matrix4d old_pose = random_pose(rng, 1.0, 1.0);
   const Eigen::Matrix4d new_pose = random_pose(rng, 1.0, 1.0);
   auto sums = [&](double inlier_ratio, double rms_m) {
@@ -594,7 +597,7 @@ Pyramid upload_pyramid(vk::Context& context, const IcpScene& s, double valid_fra
 // degrees from the reference maps' pose, and check_pose accepts it.
 TEST(KfusionTracking, IcpRecoversAPerturbedPoseOnABoxCorner) {
   vk::Context& context = test::context();
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   for (int trial = 0; trial < 2; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     const IcpScene s = corner_scene(rng, 1.0);
@@ -613,7 +616,6 @@ TEST(KfusionTracking, IcpRecoversAPerturbedPoseOnABoxCorner) {
     const double translation_error_m =
         (pose.topRightCorner<3, 1>() - s.true_pose.topRightCorner<3, 1>()).norm();
     EXPECT_LT(translation_error_m, 1e-3);
-    std::cerr << "ICP iters " << outcome.iterations << " terr " << translation_error_m << " rerr " << rotation_angle_deg(pose, s.true_pose) << " inl " << outcome.reduction[28] << " start t " << (s.raycast_pose.topRightCorner<3,1>() - s.true_pose.topRightCorner<3,1>()).norm() << " r " << rotation_angle_deg(s.raycast_pose, s.true_pose) << "\n";
     EXPECT_LT(rotation_angle_deg(pose, s.true_pose), 0.05);
     // Most of the image sees the corner from both poses.
     EXPECT_GT(outcome.reduction[28], 0.5f * s.width * s.height);
@@ -635,7 +637,7 @@ TEST(KfusionTracking, IcpRecoversAPerturbedPoseOnABoxCorner) {
 // may start with every point beyond the distance threshold.
 TEST(KfusionTracking, IcpRejectsAFrameWithTooFewInliers) {
   vk::Context& context = test::context();
-  std::mt19937 rng(getenv("SEED") ? atoi(getenv("SEED")) : std::random_device{}());
+  std::mt19937 rng(std::random_device{}());
   const IcpScene s = corner_scene(rng, 0.3);
   const Maps ref = render_corner(s.raycast_pose, s.k, s.width, s.height, true);
   vk::Buffer ref_vertex = upload_map(context, "reference vertex", ref.vertex);
@@ -644,15 +646,12 @@ TEST(KfusionTracking, IcpRejectsAFrameWithTooFewInliers) {
 
   kfusion::IcpTracker tracker(context, pyramid.levels, ref_vertex, ref_normal);
   Eigen::Matrix4d pose = s.raycast_pose;
-  for (int l = 0; l < 3; ++l) { auto r = tracker.track_and_reduce(l, pose, kfusion::reference_view(s.k, s.raycast_pose)); std::cerr << "L" << l << " inl " << r[28] << " far " << r[29] << " wn " << r[30] << " other " << r[31] << "\n"; 
-   auto rows = tracker.track_data(l).download_as<TrackData>(pyramid.maps[l].width * pyramid.maps[l].height); std::map<int,int> c; for (auto& row : rows) ++c[row.result]; for (auto& [a,b] : c) std::cerr << a << ":" << b << " "; std::cerr << "\n"; }
   const kfusion::TrackingOutcome outcome = tracker.track(pose, s.raycast_pose, s.k);
   EXPECT_FALSE(outcome.tracked);
   EXPECT_EQ(pose, s.raycast_pose);
   const float inliers = outcome.reduction[28];
   EXPECT_GT(inliers, 0.0f) << "nothing matched: the test would pass for the wrong reason";
   EXPECT_LT(inliers, 0.15f * s.width * s.height);
-  std::cerr << "reject inl " << inliers << " iters " << outcome.iterations << "\n";
   EXPECT_LT(std::sqrt(outcome.reduction[0] / inliers), 0.02) << "rejected for its residual";
 }
 
@@ -667,4 +666,49 @@ TEST(KfusionTracking, TrackerRejectsMismatchedLevels) {
 }
 
 }  // namespace
+}  // namespace vkslam
+namespace vkslam {
+TEST(KfusionTracking, DISABLED_Timing) {
+  vk::Context& context = test::context();
+  std::mt19937 rng(1);
+  IcpScene s = corner_scene(rng, 1.0);
+  s.width = 320;
+  s.height = 240;
+  s.k = {240, 240, 160, 120};
+  const Maps ref = render_corner(s.raycast_pose, s.k, s.width, s.height, true);
+  vk::Buffer ref_vertex = upload_map(context, "reference vertex", ref.vertex);
+  vk::Buffer ref_normal = upload_map(context, "reference normal", ref.normal);
+  const Pyramid pyramid = upload_pyramid(context, s, 1.0);
+  kfusion::IcpTracker tracker(context, pyramid.levels, ref_vertex, ref_normal);
+  const Eigen::Matrix4d view = kfusion::reference_view(s.k, s.raycast_pose);
+  std::map<std::string, double> best;
+  for (int rep = 0; rep < 100; ++rep)
+    for (int l = 0; l < 3; ++l) {
+      tracker.track_and_reduce(l, s.true_pose, view);
+      for (const auto& t : tracker.graph(l).timings()) {
+        auto key = "level " + std::to_string(l) + " " + t.name;
+        best[key] = best.count(key) ? std::min(best[key], t.last_ms) : t.last_ms;
+      }
+    }
+  {
+    rusage a, b;
+    getrusage(RUSAGE_SELF, &a);
+    for (int rep = 0; rep < 200; ++rep)
+      tracker.track_and_reduce(0, s.true_pose, view);
+    getrusage(RUSAGE_SELF, &b);
+    auto us = [](const rusage& r) {
+      return r.ru_utime.tv_sec * 1e6 + r.ru_utime.tv_usec + r.ru_stime.tv_sec * 1e6 +
+             r.ru_stime.tv_usec;
+    };
+    std::cerr << "cpu ms per level-0 iteration " << (us(b) - us(a)) / 200 / 1000 << "\n";
+  }
+  for (int l = 0; l < 3; ++l)
+    for (const auto& t : tracker.graph(l).timings()) {
+      auto key = "level " + std::to_string(l) + " " + t.name;
+      std::cerr << key << " median_ms " << t.median_ms << " min_ms " << best[key] << "\n";
+    }
+  Eigen::Matrix4d pose = s.raycast_pose;
+  auto outcome = tracker.track(pose, s.raycast_pose, s.k);
+  std::cerr << "tracked " << outcome.tracked << " iters " << outcome.iterations << "\n";
+}
 }  // namespace vkslam
