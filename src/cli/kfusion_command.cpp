@@ -97,6 +97,8 @@ int run(KfusionOptions& o) {
                       {"wall_s", s.wall_s},
                       {"median_frame_gpu_ms", s.median_frame_gpu_ms},
                       {"median_kernel_ms", s.median_kernel_ms},
+                      {"mesh_vertices", s.mesh_vertices},
+                      {"mesh_triangles", s.mesh_triangles},
                       {"device", context.info().name}};
   if (s.evaluation) {
     j["ate"] = {{"rmse", s.evaluation->ate.rmse_m},
@@ -127,7 +129,7 @@ int run(KfusionOptions& o) {
   if (s.median_depth_error_m) {
     std::printf("map vs input depth: median |error| %.2f mm\n", *s.median_depth_error_m * 1000);
   }
-  std::printf("wrote %s/{trajectory.txt,timings.csv,volume.tsdf,report.html,renders/}\n",
+  std::printf("wrote %s/{trajectory.txt,timings.csv,volume.tsdf,mesh.ply,report.html,renders/}\n",
               o.out.c_str());
   return 0;
 }

@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "pipelines/kfusion/marching_cubes.hpp"
+#include "pipelines/kfusion/ply.hpp"
 #include "slam/eval/trajectory.hpp"
 #include "slam/report/sections.hpp"
 #include "slam/viz/viz.hpp"
@@ -224,7 +226,14 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   }
   util::write_text_atomic(out.path() / "timings.csv", csv.str());
   write_tum_trajectory(out.path() / "trajectory.txt", estimate);
-  kfusion::write_volume_file(out.path() / "volume.tsdf", kf.volume_file());
+  {
+    const kfusion::VolumeFile volume = kf.volume_file();
+    kfusion::write_volume_file(out.path() / "volume.tsdf", volume);
+    const kfusion::Mesh mesh = kfusion::extract_mesh(context, volume.volume, volume.voxels);
+    kfusion::write_ply(out.path() / "mesh.ply", mesh);
+    summary.mesh_vertices = mesh.vertices.size();
+    summary.mesh_triangles = mesh.triangles.size();
+  }
   summary.median_frame_gpu_ms = median(totals);
   for (const auto& [k, v] : per_kernel) {
     summary.median_kernel_ms[k] = median(v);
@@ -301,6 +310,9 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
         "depth: median absolute error " +
         csv_number(*summary.median_depth_error_m * 1000) + " mm over valid pixels.");
   }
+  report.paragraph("mesh.ply: marching cubes of the final volume on the GPU, " +
+                   std::to_string(summary.mesh_vertices) + " vertices, " +
+                   std::to_string(summary.mesh_triangles) + " triangles.");
   if (!last_renders.empty()) {
     summary.last_render_png = viz::encode_png(last_renders);
     report.image_png(summary.last_render_png, kRenderCaption);

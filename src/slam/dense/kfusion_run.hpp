@@ -1,6 +1,7 @@
 #pragma once
 // Runs KinectFusion over a dataset and writes what `vkslam kfusion` promises: trajectory.txt,
-// timings.csv, renders/, volume.tsdf and report.html, into a folder swapped in when complete.
+// timings.csv, renders/, volume.tsdf, mesh.ply and report.html, into a folder swapped in when
+// complete.
 #include <filesystem>
 #include <optional>
 
@@ -31,6 +32,8 @@ struct KfusionRunSummary {
   std::map<std::string, double> median_kernel_ms;
   std::optional<TrajectoryEvaluation> evaluation;  // against the dataset's ground truth
   std::optional<double> median_depth_error_m;      // --poses: raycast vs input depth
+  std::size_t mesh_vertices = 0;                   // mesh.ply
+  std::size_t mesh_triangles = 0;
   std::vector<std::uint8_t> last_render_png;  // depth, tracking and volume renders
   std::vector<std::uint8_t> trajectory_png;   // ground truth and estimate from above
 };
