@@ -32,6 +32,7 @@ include(cmake/Shaders.cmake)
 
 add_subdirectory(shaders)
 add_subdirectory(src)
+add_subdirectory(tools/offscreen_render)
 
 include(CTest)
 if(BUILD_TESTING)
