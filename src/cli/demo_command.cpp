@@ -167,6 +167,9 @@ int run(const DemoOptions& options) {
   if (!kf.trajectory_png.empty()) {
     report.image_png(kf.trajectory_png, "KinectFusion's trajectory aligned onto the ground truth");
   }
+  if (!kf.map_png.empty()) {
+    report.image_png(kf.map_png, "KinectFusion's final volume from outside (shaded)");
+  }
   if (!kf.last_render_png.empty()) {
     report.image_png(kf.last_render_png,
                      "KinectFusion's last render: input depth, tracking result, volume");
@@ -193,6 +196,12 @@ int run(const DemoOptions& options) {
               options.out.c_str(), wall_s);
   std::printf("render_scene %.1f ms, kinect_noise %.1f ms per frame on %s\n", stats.render_scene_ms,
               stats.kinect_noise_ms, context.info().name.c_str());
+  std::printf("kinectfusion: %u frames, %u tracked, %u lost, median GPU %.1f ms a frame", kf.frames,
+              kf.tracked, kf.lost, kf.median_frame_gpu_ms);
+  if (kf.evaluation) {
+    std::printf(", ATE RMSE %.1f mm", kf.evaluation->ate.rmse_m * 1000);
+  }
+  std::printf("; kfusion/ has its report, trajectory, volume.tsdf and mesh.ply\n");
   return 0;
 }
 

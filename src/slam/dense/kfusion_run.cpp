@@ -8,6 +8,7 @@
 
 #include "pipelines/kfusion/marching_cubes.hpp"
 #include "pipelines/kfusion/ply.hpp"
+#include "pipelines/kfusion/volume_renderer.hpp"
 #include "slam/eval/trajectory.hpp"
 #include "slam/report/sections.hpp"
 #include "slam/viz/viz.hpp"
@@ -91,6 +92,34 @@ cv::Mat trajectory_plot(const std::vector<StampedPose>& gt, const std::vector<St
   hi += Eigen::Vector2d(pad, pad);
   return viz::top_down_plan(lo, hi, {}, {truth, estimate}, 800,
                             "Camera path from above (x, y of the ground truth's frame)");
+}
+
+// The final map seen from outside, as `vkslam render --orbit 12` sees it: from above the first
+// camera and 30 degrees to either side of it (the side the sequence looked at), shaded; none when
+// the volume holds no surface.
+std::vector<std::uint8_t> render_map_from_outside(vk::Context& context,
+                                                  const kfusion::VolumeFile& volume) {
+  const std::optional<kfusion::Box> surface = kfusion::surface_box(volume);
+  if (!surface) {
+    return {};
+  }
+  kfusion::Orbit orbit;
+  orbit.views = 12;
+  orbit.elevation_deg = 35;
+  kfusion::RenderSettings settings;
+  settings.size = {480, 360};
+  settings.camera = kfusion::icl_nuim_camera(480, 360);
+  orbit.radius_m =
+      kfusion::orbit_fit_radius(volume.volume, surface, settings.camera, settings.size, orbit);
+  const std::vector<Eigen::Isometry3d> ring = kfusion::orbit_poses(volume.volume, orbit);
+  const std::vector<Eigen::Isometry3d> views{ring[11], ring[0], ring[1]};
+  kfusion::VolumeRenderer renderer(context, volume, kfusion::resolve(settings, volume, views));
+  std::vector<cv::Mat> images;
+  for (const Eigen::Isometry3d& view : views) {
+    images.push_back(renderer.render(view).shaded);
+  }
+  return viz::encode_png(
+      viz::montage(images, {"-30 deg", "behind the first camera", "+30 deg"}, 3));
 }
 
 }  // namespace
@@ -233,6 +262,7 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
     kfusion::write_ply(out.path() / "mesh.ply", mesh);
     summary.mesh_vertices = mesh.vertices.size();
     summary.mesh_triangles = mesh.triangles.size();
+    summary.map_png = render_map_from_outside(context, volume);
   }
   summary.median_frame_gpu_ms = median(totals);
   for (const auto& [k, v] : per_kernel) {
@@ -313,6 +343,11 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   report.paragraph("mesh.ply: marching cubes of the final volume on the GPU, " +
                    std::to_string(summary.mesh_vertices) + " vertices, " +
                    std::to_string(summary.mesh_triangles) + " triangles.");
+  if (!summary.map_png.empty()) {
+    report.image_png(summary.map_png,
+                     "The final volume from outside (vkslam render --orbit; shaded, observed "
+                     "surfaces only)");
+  }
   if (!last_renders.empty()) {
     summary.last_render_png = viz::encode_png(last_renders);
     report.image_png(summary.last_render_png, kRenderCaption);

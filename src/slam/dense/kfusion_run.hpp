@@ -36,6 +36,7 @@ struct KfusionRunSummary {
   std::size_t mesh_triangles = 0;
   std::vector<std::uint8_t> last_render_png;  // depth, tracking and volume renders
   std::vector<std::uint8_t> trajectory_png;   // ground truth and estimate from above
+  std::vector<std::uint8_t> map_png;          // the final volume from three orbit views
 };
 
 KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -712,65 +711,6 @@ TEST(KfusionMesh, RejectsVolumesItCannotMesh) {
   const std::vector<std::uint32_t> voxels(100);
   EXPECT_THROW(kfusion::extract_mesh(context, {8, 1.0f}, voxels), Error);
   EXPECT_THROW(kfusion::marching_cubes_reference(voxels, {8, 1.0f}), Error);
-}
-
-// 256^3 on this machine's device: run with --gtest_also_run_disabled_tests. A room-like scene
-// (a floor, a box and two spheres) seen in its lower half, the rest of the volume unseen.
-TEST(KfusionMesh, DISABLED_Times256Cubed) {
-  vk::Context& context = test::context();
-  const VolumeDesc v{256, 4.8f};
-  const Sphere a{glm::dvec3(2.0, 2.4, 2.6), 0.6}, b{glm::dvec3(3.2, 2.6, 1.6), 0.4};
-  const Box box{glm::dvec3(2.8, 2.8, 3.2), glm::dvec3(0.5, 0.6, 0.4), glm::dmat3(1.0)};
-  auto scene = [&](const glm::dvec3& p) {
-    return std::min(std::min(a(p), b(p)), std::min(box(p), 3.5 - p.y));
-  };
-  const auto voxels = sample(v, 0.1, scene, [](std::uint32_t, std::uint32_t y, std::uint32_t) {
-    return y > 90 ? 10.0 : 0.0;
-  });
-  vk::Buffer buffer(context, "volume", voxels.size() * 4, vk::Tier::Dram);
-  buffer.upload(std::span<const std::uint32_t>(voxels));
-  kfusion::MarchingCubes cubes(context, v, buffer);
-  Mesh mesh = cubes.extract();  // warm-up
-  // GPU timestamps, and the process's CPU time (all of lavapipe's threads), which other load on
-  // the machine disturbs less.
-  std::vector<double> gpu_ms, wall_ms, cpu_ms;
-  std::vector<std::vector<double>> node_ms(5);
-  const char* runs_env = std::getenv("MC_RUNS");
-  const int runs = runs_env ? std::max(1, std::atoi(runs_env)) : 5;
-  for (int run = 0; run < runs; ++run) {
-    timespec cpu_start{}, cpu_end{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu_start);
-    const auto start = std::chrono::steady_clock::now();
-    mesh = cubes.extract();
-    wall_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count());
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu_end);
-    cpu_ms.push_back((cpu_end.tv_sec - cpu_start.tv_sec) * 1e3 +
-                     (cpu_end.tv_nsec - cpu_start.tv_nsec) * 1e-6);
-    gpu_ms.push_back(cubes.last_run_ms());
-    std::size_t n = 0;
-    for (const vk::Graph* g : cubes.graphs()) {
-      for (const vk::NodeTiming& t : g->timings()) {
-        node_ms[n++].push_back(t.last_ms);
-      }
-    }
-  }
-  auto median = [](std::vector<double> x) {
-    std::sort(x.begin(), x.end());
-    return x.empty() ? 0.0 : x[x.size() / 2];
-  };
-  const char* names[] = {"classify", "scan", "compact", "vertices", "triangles"};
-  std::printf("on %s: 256^3 -> %zu vertices, %zu triangles, %d runs\n", context.info().name.c_str(),
-              mesh.vertices.size(), mesh.triangles.size(), runs);
-  for (int i = 0; i < 5; ++i) {
-    std::printf("  %-10s median %8.2f ms (GPU timestamps)\n", names[i], median(node_ms[i]));
-  }
-  std::printf(
-      "  all GPU median %.2f ms; extract() median %.2f ms wall, %.2f ms CPU time "
-      "(with the read-back)\n",
-      median(gpu_ms), median(wall_ms), median(cpu_ms));
-  EXPECT_GT(mesh.triangles.size(), 0u);
 }
 
 }  // namespace

@@ -129,8 +129,12 @@ TEST(SynthRenderer, MaskCoversExactlyThePixelsWhereAPersonIsNearer) {
   std::mt19937 rng(std::random_device{}());
   WorldConfig config = small_world(rng() % 1000, 2, false);
   SyntheticRenderer renderer(test::context(), config);
+  // People walk in and out of view: check frames until two had someone in them (any seed's
+  // people cross the view within the first minute).
   std::size_t person_pixels = 0;
-  for (std::uint32_t f = 0; f < 60; f += 20) {
+  int frames_with_people = 0;
+  for (std::uint32_t f = 0; f < 1800 && frames_with_people < 2; f += 20) {
+    const std::size_t before = person_pixels;
     const double t = f / config.fps;
     const glm::dmat4 pose = synth::camera_pose(renderer.scene(), config.motion, t, 1.0);
     const auto people =
@@ -147,8 +151,9 @@ TEST(SynthRenderer, MaskCoversExactlyThePixelsWhereAPersonIsNearer) {
       ASSERT_EQ(frame.person_id.at<std::uint8_t>(y, x) != 0, nearer);
       person_pixels += nearer;
     }
+    frames_with_people += person_pixels > before;
   }
-  EXPECT_GT(person_pixels, 0u) << "no person was in view: the test checked nothing";
+  EXPECT_EQ(frames_with_people, 2) << "no person was in view: the test checked too little";
 }
 
 TEST(SynthRenderer, SameSeedSameFramesOtherSeedOtherFrames) {
