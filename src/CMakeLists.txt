@@ -25,16 +25,21 @@ vkslam_library(vkslam_eval ${src}/slam/eval vkslam_util Eigen3::Eigen)
 vkslam_library(vkslam_kfusion ${src}/pipelines/kfusion
                vkslam_vk vkslam_fpga glm::glm Eigen3::Eigen ${OpenCV_LIBS})
 add_dependencies(vkslam_kfusion vkslam_shaders)
+vkslam_library(vkslam_orb ${src}/pipelines/orb
+               vkslam_vk vkslam_fpga glm::glm Eigen3::Eigen ${OpenCV_LIBS})
+add_dependencies(vkslam_orb vkslam_shaders)
 vkslam_library(vkslam_datasets ${src}/slam/datasets vkslam_eval Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_viz ${src}/slam/viz vkslam_util Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_report ${src}/slam/report vkslam_vk vkslam_fpga)
 vkslam_library(vkslam_dense ${src}/slam/dense vkslam_kfusion vkslam_datasets vkslam_viz vkslam_report)
+vkslam_library(vkslam_features ${src}/slam/features
+               vkslam_orb vkslam_datasets vkslam_viz vkslam_report vkslam_eval)
 vkslam_library(vkslam_synthetic ${src}/slam/synthetic vkslam_synth vkslam_datasets vkslam_viz)
 
 # The CLI is one file per subcommand; each registers itself, so the sources are compiled straight
 # into the executable (a static library would drop the registrations).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${src}/cli/*.cpp)
 add_executable(vkslam ${cli_sources})
-target_link_libraries(vkslam PRIVATE vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
+target_link_libraries(vkslam PRIVATE vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(vkslam vkslam_shaders)

@@ -11,6 +11,9 @@ namespace vkslam::fpga {
 // The KinectFusion seed (kinectfusion-zynq-hls.txt): mm2meters, the bilateral filter, integrate,
 // raycast and the whole frame, on the ZCU102 and the ZedBoard.
 std::vector<Design> kinectfusion_designs();
+// The HiLo ORB seed (hilo-orb-pynq.txt): its three streaming IPs and the whole extraction on the
+// PYNQ-Z1.
+std::vector<Design> orb_designs();
 
 const std::vector<Design>& catalogue();
 

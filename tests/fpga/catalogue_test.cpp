@@ -76,6 +76,27 @@ TEST(FpgaCatalogue, ReportedTimesAsInTheKinectFusionSeed) {
   EXPECT_DOUBLE_EQ(paper_ms("kfusion/mm2meters", "a row a burst", 100) * 100e3, 318'036);
 }
 
+// HiLo's Table 1 (hilo-orb-pynq.txt): the FPGA's 17.659 ms fixes the PYNQ-Z1's DMA bandwidth, so
+// the model must reproduce it; the IPs' compute is a pixel a cycle at 125 MHz.
+TEST(FpgaCatalogue, OrbExtractionAsInTheHiloSeed) {
+  const Design& extract = find_design("orb/extract", "", "pynq-z1", 125);
+  EXPECT_DOUBLE_EQ(extract.reported_ms.value(), 17.659);
+  EXPECT_NE(extract.reported_scope.find("0.04291 s"), std::string::npos);
+  EXPECT_NE(extract.reported_scope.find("0.148055 s"), std::string::npos);
+  const ModelResult r = model(extract);
+  EXPECT_NEAR(r.time_ms, 17.659, 17.659 * 0.01);
+  EXPECT_EQ(r.bound, "memory");
+  EXPECT_DOUBLE_EQ(r.compute_cycles, 640.0 * 480.0 + 18 * 640 + 18);
+  for (const char* node : {"orb/gaussian_blur", "orb/fast", "orb/rbrief"}) {
+    SCOPED_TRACE(node);
+    const std::vector<Design> ips = designs_for_node(node);
+    ASSERT_EQ(ips.size(), 1u);
+    EXPECT_EQ(ips[0].annotation.initiation_interval, 1);
+    EXPECT_EQ(ips[0].annotation.trip_count, 640 * 480);
+    EXPECT_LT(model(ips[0]).time_ms, extract.reported_ms.value());
+  }
+}
+
 // The ZCU102's bandwidth is derived from this result, so the model must reproduce it.
 TEST(FpgaCatalogue, IntegrateReproducesTheResultThatFixesTheZcu102Bandwidth) {
   const Design& design = find_design("kfusion/integrate", "4 IPs", "zcu102", 300);
