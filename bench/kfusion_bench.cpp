@@ -44,6 +44,7 @@
 #include "pipelines/synth/renderer.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/eval/evaluate.hpp"
+#include "util/stats.hpp"
 #include "vk/context.hpp"
 
 #ifdef VKSLAM_HAVE_OPENCV_RGBD
@@ -149,14 +150,6 @@ const Sequence& sequence() {
   return s;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) {
-    return 0;
-  }
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
 double mean(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) {
@@ -190,7 +183,7 @@ double median_depth_error_mm(const cv::Mat& cast, int z_channel, const cv::Mat& 
       }
     }
   }
-  return median(errors);
+  return util::median(errors);
 }
 
 #ifdef VKSLAM_HAVE_OPENCV_RGBD
@@ -324,27 +317,29 @@ void run_kfusion(benchmark::State& state, bool known_poses) {
     state.ResumeTiming();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * seq.depth_m.size()));
-  state.counters["frame_wall_ms"] = median(wall_ms);
+  state.counters["frame_wall_ms"] = util::median(wall_ms);
   state.counters["frame_wall_mean_ms"] = mean(wall_ms);
-  state.counters["frame_gpu_ms"] = median(gpu_ms);
+  state.counters["frame_gpu_ms"] = util::median(gpu_ms);
   for (const auto& [k, v] : kernel_ms) {
-    state.counters[k + "_ms"] = median(v);
+    state.counters[k + "_ms"] = util::median(v);
   }
   state.counters["lost"] = static_cast<double>(lost);
-  state.counters["depth_err_mm"] = median(depth_error_mm);
+  state.counters["depth_err_mm"] = util::median(depth_error_mm);
   if (!known_poses) {
-    state.counters["ate_cm"] = median(ate_cm);
+    state.counters["ate_cm"] = util::median(ate_cm);
   }
   std::string label = kfusion_context().info().name;
 #ifdef VKSLAM_HAVE_OPENCV_RGBD
-  state.counters["cv_integrate_ms"] = median(cv_integrate_ms);
-  state.counters["cv_raycast_ms"] = median(cv_raycast_ms);
-  state.counters["cv_frame_ms"] = median(cv_frame_ms);
-  state.counters["cv_depth_err_mm"] = median(cv_depth_error_mm);
+  state.counters["cv_integrate_ms"] = util::median(cv_integrate_ms);
+  state.counters["cv_raycast_ms"] = util::median(cv_raycast_ms);
+  state.counters["cv_frame_ms"] = util::median(cv_frame_ms);
+  state.counters["cv_depth_err_mm"] = util::median(cv_depth_error_mm);
   // OpenCV's time over vkslam's: above 1, vkslam is faster.
-  state.counters["ratio_frame"] = median(cv_frame_ms) / median(wall_ms);
-  state.counters["ratio_integrate"] = median(cv_integrate_ms) / median(kernel_ms["integrate"]);
-  state.counters["ratio_raycast"] = median(cv_raycast_ms) / median(kernel_ms["raycast"]);
+  state.counters["ratio_frame"] = util::median(cv_frame_ms) / util::median(wall_ms);
+  state.counters["ratio_integrate"] =
+      util::median(cv_integrate_ms) / util::median(kernel_ms["integrate"]);
+  state.counters["ratio_raycast"] =
+      util::median(cv_raycast_ms) / util::median(kernel_ms["raycast"]);
   label += " vs " + OpenCvPeer::name();
 #endif
   state.SetLabel(label + ", " + std::to_string(seq.depth_m.size()) + " frames of " + seq.source);
@@ -389,10 +384,10 @@ void BM_OpenCvTsdf(benchmark::State& state) {
     state.ResumeTiming();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * small.size()));
-  state.counters["cv_integrate_ms"] = median(integrate_ms);
-  state.counters["cv_raycast_ms"] = median(raycast_ms);
-  state.counters["cv_frame_ms"] = median(frame_ms);
-  state.counters["cv_depth_err_mm"] = median(depth_error_mm);
+  state.counters["cv_integrate_ms"] = util::median(integrate_ms);
+  state.counters["cv_raycast_ms"] = util::median(raycast_ms);
+  state.counters["cv_frame_ms"] = util::median(frame_ms);
+  state.counters["cv_depth_err_mm"] = util::median(depth_error_mm);
   state.SetLabel(OpenCvPeer::name() + ", volume at z " + std::to_string(state.range(0)) + " cm, " +
                  std::to_string(small.size()) + " frames of " + seq.source);
 }

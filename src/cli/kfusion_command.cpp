@@ -4,9 +4,8 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "slam/datasets/icl_nuim.hpp"
-#include "slam/datasets/slambench_raw.hpp"
-#include "slam/datasets/tum_rgbd.hpp"
+#include "cli/number_list.hpp"
+#include "slam/datasets/dataset.hpp"
 #include "slam/dense/kfusion_run.hpp"
 #include "util/error.hpp"
 #include "vk/context.hpp"
@@ -28,52 +27,17 @@ struct KfusionOptions {
   bool json = false;
 };
 
-std::vector<double> numbers(const std::string& text, std::size_t count, const std::string& option) {
-  std::vector<double> values;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      values.push_back(std::stod(item, &used));
-      if (used != item.size()) {
-        throw std::invalid_argument(item);
-      }
-    } catch (const std::exception&) {
-      throw Error(option + " " + text + ": '" + item + "' is not a number");
-    }
-  }
-  if (count && values.size() != count) {
-    throw Error(option + " " + text + ": expected " + std::to_string(count) +
-                " comma-separated numbers");
-  }
-  return values;
-}
-
-std::unique_ptr<slam::Dataset> open(const std::string& path, const std::string& format) {
-  if (format == "tum") {
-    return std::make_unique<slam::TumRgbdDataset>(path);
-  }
-  if (format == "iclnuim") {
-    return std::make_unique<slam::IclNuimDataset>(path);
-  }
-  if (format == "raw") {
-    return std::make_unique<slam::SlambenchRawDataset>(path);
-  }
-  return slam::open_dataset(path);
-}
-
 int run(KfusionOptions& o) {
   kfusion::KinectFusionConfig& c = o.run.config;
-  const auto pos = numbers(o.init_pose, 3, "--init-pose");
+  const auto pos = parse_number_list(o.init_pose, 3, "--init-pose");
   c.initial_pos_factor = {static_cast<float>(pos[0]), static_cast<float>(pos[1]),
                           static_cast<float>(pos[2])};
   c.pyramid_iterations.clear();
-  for (double it : numbers(o.pyramid, 0, "--pyramid-levels")) {
+  for (double it : parse_number_list(o.pyramid, 0, "--pyramid-levels")) {
     c.pyramid_iterations.push_back(static_cast<int>(it));
   }
   if (!o.camera.empty()) {
-    const auto k = numbers(o.camera, 4, "--camera");
+    const auto k = parse_number_list(o.camera, 4, "--camera");
     o.run.camera = kfusion::CameraK{static_cast<float>(k[0]), static_cast<float>(k[1]),
                                     static_cast<float>(k[2]), static_cast<float>(k[3])};
   }
@@ -86,7 +50,7 @@ int run(KfusionOptions& o) {
   o.run.filter_dynamic_with_dataset_masks = o.filter_dynamic == "mask";
   o.run.quiet = o.run.quiet || o.json;
 
-  const auto dataset = open(o.dataset, o.format);
+  const auto dataset = slam::open_dataset(o.dataset, o.format);
   vk::Context context;
   const slam::KfusionRunSummary s = slam::run_kfusion(context, *dataset, o.run, o.out);
 

@@ -8,42 +8,16 @@
 #include <sstream>
 #include <vector>
 
+#include "cli/number_list.hpp"
 #include "pipelines/kfusion/volume_file.hpp"
 #include "pipelines/kfusion/volume_renderer.hpp"
 #include "slam/eval/trajectory.hpp"
 #include "util/error.hpp"
+#include "util/stats.hpp"
 #include "vk/context.hpp"
 
 namespace vkslam::cli {
 namespace {
-
-std::vector<double> numbers(const std::string& text, std::size_t count, const std::string& option) {
-  std::vector<double> values;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      values.push_back(std::stod(item, &used));
-      if (used != item.size() || !std::isfinite(values.back())) {
-        throw std::invalid_argument(item);
-      }
-    } catch (const std::exception&) {
-      throw Error(option + " " + text + ": '" + item + "' is not a number");
-    }
-  }
-  if (values.size() != count) {
-    throw Error(option + " " + text + ": expected " + std::to_string(count) +
-                " comma-separated numbers");
-  }
-  return values;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 kfusion::RenderSettings settings_from(const RenderOptions& o) {
   kfusion::RenderSettings s;
@@ -54,7 +28,7 @@ kfusion::RenderSettings settings_from(const RenderOptions& o) {
   s.near_m = o.near_m;
   s.far_m = o.far_m;
   if (!o.depth_range.empty()) {
-    const auto range = numbers(o.depth_range, 2, "--depth-range");
+    const auto range = parse_number_list(o.depth_range, 2, "--depth-range");
     s.depth_near_m = static_cast<float>(range[0]);
     s.depth_far_m = static_cast<float>(range[1]);
     if (!(s.depth_far_m > s.depth_near_m) || s.depth_near_m < 0) {
@@ -64,7 +38,7 @@ kfusion::RenderSettings settings_from(const RenderOptions& o) {
   s.observed_only = !o.keep_unobserved;
   s.light = o.light == "fixed" ? kfusion::Light::Fixed : kfusion::Light::Camera;
   if (!o.light_position.empty()) {
-    const auto p = numbers(o.light_position, 3, "--light-position");
+    const auto p = parse_number_list(o.light_position, 3, "--light-position");
     s.light_m = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])};
   }
   return s;
@@ -167,7 +141,7 @@ int RenderOptions::run() const {
     o.views = orbit;
     o.elevation_deg = elevation_deg;
     if (!up.empty()) {
-      const auto u = numbers(up, 3, "--up");
+      const auto u = parse_number_list(up, 3, "--up");
       o.up = Eigen::Vector3d(u[0], u[1], u[2]);
       if (!(o.up.norm() > 0)) {
         throw Error("--up " + up + ": expected a direction, not 0,0,0");
@@ -204,8 +178,8 @@ int RenderOptions::run() const {
     }
     std::printf("device=%s\n", context.info().name.c_str());
     std::printf("size=%ux%u\n", resolved.size.width, resolved.size.height);
-    std::printf("median_gpu_ms=%.3f\n", median(gpu_ms));
-    std::printf("median_ms=%.3f\n", median(wall_ms));
+    std::printf("median_gpu_ms=%.3f\n", util::median(gpu_ms));
+    std::printf("median_ms=%.3f\n", util::median(wall_ms));
     return 0;
   }
 

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "util/error.hpp"
+#include "util/stats.hpp"
 #include "vk/check.hpp"
 #include "vk/context.hpp"
 
@@ -122,15 +123,6 @@ void record_barriers(VkCommandBuffer cmd, const std::vector<const PlannedBarrier
                        barriers.data(), 0, nullptr);
 }
 
-double median(std::vector<double> values) {
-  if (values.empty()) {
-    return 0;
-  }
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 }  // namespace
 
 const char* hazard_name(Hazard hazard) {
@@ -227,17 +219,21 @@ Node& Graph::dispatch(std::string name, const Kernel& kernel, Groups groups) {
   return node;
 }
 
-Node& Graph::copy(std::string name, const Buffer& source, Buffer& destination) {
+Node& Graph::copy(std::string name, const Buffer& source, Buffer& destination,
+                  std::size_t destination_offset) {
   if (recorded_) {
     throw Error("graph '" + name_ + "': cannot add node '" + name + "' after recording");
   }
-  if (source.size() > destination.size()) {
+  if (destination_offset > destination.size() ||
+      source.size() > destination.size() - destination_offset) {
     throw Error("graph '" + name_ + "', node '" + name + "': copy of " +
                 std::to_string(source.size()) + " bytes into '" + destination.name() + "' of " +
-                std::to_string(destination.size()));
+                std::to_string(destination.size()) + " at offset " +
+                std::to_string(destination_offset));
   }
   Node& node = nodes_.emplace_back();
   node.name_ = std::move(name);
+  node.copy_offset_ = destination_offset;
   node.read(0, source).write(1, destination, source.size());
   return node;
 }
@@ -401,7 +397,7 @@ void Graph::record() {
     } else {
       const Node::Use& src = node.uses_[0];
       const Node::Use& dst = node.uses_[1];
-      VkBufferCopy region{0, 0, src.buffer->size()};
+      VkBufferCopy region{0, node.copy_offset_, src.buffer->size()};
       vkCmdCopyBuffer(cmd, src.buffer->handle(), dst.buffer->handle(), 1, &region);
     }
     if (timestamps) {
@@ -442,7 +438,7 @@ std::vector<NodeTiming> Graph::timings() const {
     t.name = nodes_[i].name();
     if (i < node_ms_.size() && !node_ms_[i].empty()) {
       t.last_ms = node_ms_[i].back();
-      t.median_ms = median(node_ms_[i]);
+      t.median_ms = util::median(node_ms_[i]);
       for (double ms : node_ms_[i]) {
         t.total_ms += ms;
       }

@@ -97,6 +97,7 @@ class Node {
 
   std::string name_;
   const Kernel* kernel_ = nullptr;  // null for a copy node
+  std::size_t copy_offset_ = 0;     // a copy node's destination offset
   Groups groups_;
   std::vector<Use> uses_;
   std::vector<std::uint8_t> push_;
@@ -114,8 +115,10 @@ class Graph {
 
   // Adds a dispatch of `kernel` over `groups` workgroups. Bind every binding of the kernel.
   Node& dispatch(std::string name, const Kernel& kernel, Groups groups);
-  // Adds a whole-buffer copy (for example a Host-tier buffer into a Dram one).
-  Node& copy(std::string name, const Buffer& source, Buffer& destination);
+  // Adds a copy of the whole of `source` into `destination` from byte `destination_offset` (for
+  // example a Host-tier buffer into a Dram one, or a level into its place in a packed pyramid).
+  Node& copy(std::string name, const Buffer& source, Buffer& destination,
+             std::size_t destination_offset = 0);
 
   // Checks the nodes, derives the barriers and records the command buffer. Called by the first
   // run() if not called before; no node may be added afterwards.

@@ -20,8 +20,6 @@ namespace fs = std::filesystem;
 using testing::HasSubstr;
 using testing::Not;
 
-constexpr const char* kValidation = "[vulkan validation]";
-
 int line_count(const std::string& text) {
   return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
 }
@@ -29,11 +27,6 @@ int line_count(const std::string& text) {
 void expect_one_line(const std::string& err) {
   EXPECT_EQ(line_count(err), 1) << err;
   EXPECT_TRUE(!err.empty() && err.back() == '\n') << err;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 std::vector<std::string> entries(const fs::path& dir) {
@@ -56,7 +49,8 @@ std::size_t count(const std::string& text, const std::string& needle) {
 
 bool is_png(const fs::path& path) {
   const std::string b = slurp(path);
-  return b.size() > 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && b.compare(12, 4, "IHDR") == 0;
+  return b.size() > 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+         b.compare(12, 4, "IHDR") == 0;
 }
 
 std::vector<std::string> small_demo(const std::string& out) {
@@ -162,9 +156,8 @@ TEST(DemoCli, FailedRerunKeepsTheEarlierReport) {
 TEST(DemoCli, BadOptionValuesAreOneLineNamingTheOption) {
   const TempDir dir;
   const std::string out = (dir / "report").string();
-  for (const std::vector<std::string>& option : {std::vector<std::string>{"--frames", "0"},
-                                                 {"--width", "5"},
-                                                 {"--motion", "fly"}}) {
+  for (const std::vector<std::string>& option :
+       {std::vector<std::string>{"--frames", "0"}, {"--width", "5"}, {"--motion", "fly"}}) {
     SCOPED_TRACE(option[0] + " " + option[1]);
     std::vector<std::string> args = small_demo(out);
     args.insert(args.end(), option.begin(), option.end());

@@ -17,7 +17,6 @@ namespace {
 using testing::HasSubstr;
 using testing::Not;
 
-constexpr const char* kValidation = "[vulkan validation]";
 const std::vector<std::string> kNoDriver = {"VK_DRIVER_FILES=/nonexistent.json",
                                             "VK_ICD_FILENAMES=/nonexistent.json"};
 

@@ -20,46 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using testing::HasSubstr;
 
-constexpr const char* kValidation = "[vulkan validation]";
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void spit(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    lines.push_back(line);
-  }
-  return lines;
-}
-
-std::string join_lines(const std::vector<std::string>& lines) {
-  std::string text;
-  for (const std::string& line : lines) {
-    text += line + "\n";
-  }
-  return text;
-}
-
-// Exactly one line, ending in a newline, naming `what`; exit code 2; nothing on stdout.
-void expect_one_line_error(const CommandResult& r, const std::string& what) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_TRUE(!r.err.empty() && r.err.back() == '\n') << r.err;
-  EXPECT_THAT(r.err, HasSubstr(what));
-  EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
-  EXPECT_THAT(r.err, testing::Not(HasSubstr("internal error")));
-  EXPECT_EQ(r.out, "");
-}
-
 // A TUM folder from `vkslam synth`: xyz motion, no people.
 fs::path synth(const TempDir& dir, int width, int height, int frames) {
   const fs::path seq = dir / ("seq" + std::to_string(width));

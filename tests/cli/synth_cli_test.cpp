@@ -22,8 +22,6 @@ using testing::HasSubstr;
 using testing::MatchesRegex;
 using testing::Not;
 
-constexpr const char* kValidation = "[vulkan validation]";
-
 int line_count(const std::string& text) {
   return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
 }
@@ -32,11 +30,6 @@ int line_count(const std::string& text) {
 void expect_one_line(const std::string& err) {
   EXPECT_EQ(line_count(err), 1) << err;
   EXPECT_TRUE(!err.empty() && err.back() == '\n') << err;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 std::vector<std::string> entries(const fs::path& dir) {
@@ -195,8 +188,8 @@ TEST(SynthCli, WritesATumRgbdFolderAndNothingElse) {
   // The parent folder holds the result and no temporary or backup sibling.
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"seq"});
 
-  for (const char* list : {"rgb.txt", "depth.txt", "groundtruth.txt", "associations.txt",
-                           "intrinsics.txt"}) {
+  for (const char* list :
+       {"rgb.txt", "depth.txt", "groundtruth.txt", "associations.txt", "intrinsics.txt"}) {
     EXPECT_TRUE(fs::is_regular_file(out / list)) << list;
   }
   for (const char* list : {"rgb.txt", "depth.txt", "groundtruth.txt", "associations.txt"}) {
@@ -368,10 +361,9 @@ TEST(SynthCli, NoVulkanDriverIsOneLine) {
 
 TEST(SynthCli, NoVulkanDriverIsOneLineWithoutValidation) {
   const TempDir dir;
-  const CommandResult r =
-      run_vkslam(small_run((dir / "seq").string()),
-                 {"VKSLAM_VALIDATION=0", "VK_DRIVER_FILES=/nonexistent.json",
-                  "VK_ICD_FILENAMES=/nonexistent.json"});
+  const CommandResult r = run_vkslam(small_run((dir / "seq").string()),
+                                     {"VKSLAM_VALIDATION=0", "VK_DRIVER_FILES=/nonexistent.json",
+                                      "VK_ICD_FILENAMES=/nonexistent.json"});
   EXPECT_EQ(r.exit_code, 2);
   expect_one_line(r.err);
   EXPECT_THAT(r.err, HasSubstr("no Vulkan device"));

@@ -1,8 +1,11 @@
 #include "support/cli.hpp"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -25,13 +28,57 @@ std::string shell_quote(const std::string& s) {
   return quoted + "'";
 }
 
+}  // namespace
+
 std::string slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
-}  // namespace
+
+void spit(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+std::vector<std::string> non_empty_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  for (std::string& line : lines_of(text)) {
+    if (!line.empty()) {
+      lines.push_back(std::move(line));
+    }
+  }
+  return lines;
+}
+
+std::string join_lines(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const std::string& line : lines) {
+    text += line + "\n";
+  }
+  return text;
+}
+
+void expect_one_line_error(const CommandResult& r, const std::string& what) {
+  using testing::HasSubstr;
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(!r.err.empty() && r.err.back() == '\n') << r.err;
+  EXPECT_THAT(r.err, HasSubstr(what));
+  EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
+  EXPECT_THAT(r.err, testing::Not(HasSubstr("internal error")));
+  EXPECT_EQ(r.out, "");
+}
 
 CommandResult run_vkslam(const std::vector<std::string>& args,
                          const std::vector<std::string>& env) {

@@ -31,11 +31,6 @@ std::vector<std::string> entries(const fs::path& dir) {
   return names;
 }
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 void put(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;

@@ -180,6 +180,36 @@ TEST_F(GraphTest, CopyIntoDramThenDispatchOrdersTransferBeforeShader) {
   EXPECT_TRUE(found);
 }
 
+// Two sources copied side by side into one buffer: each lands at its offset, nothing else moves.
+TEST_F(GraphTest, CopiesAtAnOffsetPackTwoBuffers) {
+  std::mt19937 rng(std::random_device{}());
+  const std::size_t half = 256;
+  std::vector<std::uint32_t> a(half / 4), b(half / 4);
+  for (auto* v : {&a, &b}) {
+    for (std::uint32_t& x : *v) {
+      x = static_cast<std::uint32_t>(rng());
+    }
+  }
+  vk::Buffer first(context, "first", half, vk::Tier::Host);
+  vk::Buffer second(context, "second", half, vk::Tier::Host);
+  vk::Buffer packed(context, "packed", 3 * half, vk::Tier::Host);
+  first.upload(a.data(), half);
+  second.upload(b.data(), half);
+  packed.fill(0xDEADBEEFu);
+  vk::Graph graph(context, "pack");
+  graph.copy("first", first, packed);
+  graph.copy("second", second, packed, 2 * half);
+  graph.run();
+  const std::vector<std::uint32_t> got = packed.download_as<std::uint32_t>(3 * half / 4);
+  for (std::size_t i = 0; i < half / 4; ++i) {
+    EXPECT_EQ(got[i], a[i]);
+    EXPECT_EQ(got[half / 4 + i], 0xDEADBEEFu);
+    EXPECT_EQ(got[half / 2 + i], b[i]);
+  }
+  vk::Graph overflow(context, "overflow");
+  EXPECT_THROW(overflow.copy("past the end", first, packed, 2 * half + 4), Error);
+}
+
 TEST_F(GraphTest, HostTierResultIsMadeVisibleToTheHost) {
   vk::Buffer a = make("a"), result = make("result", vk::Tier::Host);
   vk::Graph graph(context, "to host");

@@ -83,4 +83,20 @@ std::unique_ptr<Dataset> open_dataset(const fs::path& path) {
               ": not a dataset (expected a TUM RGB-D or ICL-NUIM folder or a SLAMBench .raw file)");
 }
 
+std::unique_ptr<Dataset> open_dataset(const fs::path& path, const std::string& format) {
+  if (format == "tum") {
+    return std::make_unique<TumRgbdDataset>(path);
+  }
+  if (format == "iclnuim") {
+    return std::make_unique<IclNuimDataset>(path);
+  }
+  if (format == "raw") {
+    return std::make_unique<SlambenchRawDataset>(path);
+  }
+  if (format != "auto") {
+    throw Error("dataset format '" + format + "': expected auto, tum, iclnuim or raw");
+  }
+  return open_dataset(path);
+}
+
 }  // namespace vkslam::slam

@@ -52,5 +52,7 @@ class Dataset {
 // Opens a TUM RGB-D folder (rgb.txt or associations.txt inside), an ICL-NUIM folder
 // (scene_00_0000.depth inside) or a SLAMBench .raw file, by what `path` holds.
 std::unique_ptr<Dataset> open_dataset(const std::filesystem::path& path);
+// The same with the format named: "tum", "iclnuim", "raw", or "auto" (by what `path` holds).
+std::unique_ptr<Dataset> open_dataset(const std::filesystem::path& path, const std::string& format);
 
 }  // namespace vkslam::slam

@@ -9,6 +9,7 @@
 #include "pipelines/kfusion/marching_cubes.hpp"
 #include "pipelines/kfusion/ply.hpp"
 #include "pipelines/kfusion/volume_renderer.hpp"
+#include "slam/datasets/image_io.hpp"
 #include "slam/eval/trajectory.hpp"
 #include "slam/report/sections.hpp"
 #include "slam/viz/viz.hpp"
@@ -16,6 +17,7 @@
 #include "util/files.hpp"
 #include "util/html_report.hpp"
 #include "util/progress.hpp"
+#include "util/stats.hpp"
 
 namespace vkslam::slam {
 namespace {
@@ -26,14 +28,6 @@ constexpr const char* kRenderCaption =
     "The last render: input depth (0.4-4 m), the tracking result per pixel (grey: inlier, black: "
     "no input, red: outside the reference, green: no reference surface, blue: too far, yellow: "
     "normals differ) and the volume shaded from the current pose";
-
-double median(std::vector<double> v) {
-  if (v.empty()) {
-    return 0;
-  }
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 std::string timestamp_name(double t) {
   char name[64];
@@ -188,10 +182,7 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
     }
     if (options.mask_dir) {
       const fs::path mask_path = *options.mask_dir / (timestamp_name(frame.timestamp) + ".png");
-      const cv::Mat mask = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
-      if (mask.empty()) {
-        throw Error(mask_path.string() + ": missing or unreadable mask for " + what);
-      }
+      const cv::Mat mask = read_image(mask_path, cv::IMREAD_GRAYSCALE);
       apply_mask(frame.depth_m, mask, mask_path.string());
     }
     std::optional<Eigen::Isometry3d> pose;
@@ -264,9 +255,9 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
     summary.mesh_triangles = mesh.triangles.size();
     summary.map_png = render_map_from_outside(context, volume);
   }
-  summary.median_frame_gpu_ms = median(totals);
+  summary.median_frame_gpu_ms = util::median(totals);
   for (const auto& [k, v] : per_kernel) {
-    summary.median_kernel_ms[k] = median(v);
+    summary.median_kernel_ms[k] = util::median(v);
   }
 
   if (truth.size() >= 3 && options.poses == std::nullopt) {
@@ -289,7 +280,7 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
       }
     }
     if (!errors.empty()) {
-      summary.median_depth_error_m = median(errors);
+      summary.median_depth_error_m = util::median(errors);
     }
   }
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

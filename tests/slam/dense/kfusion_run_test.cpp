@@ -26,6 +26,7 @@
 #include "support/cli.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
+#include "util/stats.hpp"
 
 namespace vkslam {
 namespace {
@@ -46,11 +47,6 @@ constexpr double kMuM = 0.1;
 // the alignment) is about 8 cm.
 constexpr double kAteBoundM = 0.02;
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 std::vector<std::string> split(const std::string& line, char separator) {
   std::vector<std::string> fields;
   std::stringstream ss(line);
@@ -60,21 +56,10 @@ std::vector<std::string> split(const std::string& line, char separator) {
   return fields;
 }
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (!line.empty()) {
-      lines.push_back(line);
-    }
-  }
-  return lines;
-}
-
 // The depth timestamps of a TUM folder, read straight from depth.txt.
 std::vector<double> depth_timestamps(const fs::path& dir) {
   std::vector<double> stamps;
-  for (const std::string& line : lines_of(slurp(dir / "depth.txt"))) {
+  for (const std::string& line : test::non_empty_lines(test::slurp(dir / "depth.txt"))) {
     if (line[0] != '#') {
       stamps.push_back(std::stod(split(line, ' ').at(0)));
     }
@@ -106,11 +91,6 @@ slam::KfusionRunOptions small_options() {
   o.config.integration_rate = 1;
   o.quiet = true;
   return o;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
 // The saved volume as a signed distance field in metres: trilinear between voxel centres, none
@@ -202,7 +182,7 @@ TEST(KfusionRun, WritesOutputsThatParse) {
 
   // timings.csv: a header naming total_ms, a row per frame of finite numbers, total_ms the sum of
   // the kernel columns.
-  const std::vector<std::string> rows = lines_of(slurp(out / "timings.csv"));
+  const std::vector<std::string> rows = test::non_empty_lines(test::slurp(out / "timings.csv"));
   ASSERT_EQ(rows.size(), kFrames + 1);
   const std::vector<std::string> header = split(rows[0], ',');
   ASSERT_FALSE(header.empty());
@@ -250,7 +230,7 @@ TEST(KfusionRun, WritesOutputsThatParse) {
             1e-5);
 
   // report.html: the ATE table with the run's RMSE.
-  const std::string html = slurp(out / "report.html");
+  const std::string html = test::slurp(out / "report.html");
   ASSERT_TRUE(s.evaluation.has_value());
   char rmse[32];
   std::snprintf(rmse, sizeof(rmse), "%.4f", s.evaluation->ate.rmse_m);
@@ -311,9 +291,9 @@ TEST(KfusionRun, KnownPosesReproduceTheInputDepth) {
   }
   ASSERT_GT(valid, 1000u);
   EXPECT_GT(errors.size(), valid * 9 / 10) << "input points outside the observed volume";
-  EXPECT_LT(median(errors), 0.01);
+  EXPECT_LT(util::median(errors), 0.01);
   std::printf("raycast median |error| %.2f mm; saved TSDF at input points: median %.2f mm\n",
-              *s.median_depth_error_m * 1000, median(errors) * 1000);
+              *s.median_depth_error_m * 1000, util::median(errors) * 1000);
 
   // mesh.ply: the zero level set of the saved volume, so its vertices sit where the TSDF,
   // interpolated here, is zero; its normals are unit length.
@@ -332,7 +312,7 @@ TEST(KfusionRun, KnownPosesReproduceTheInputDepth) {
   }
   ASSERT_GT(on_surface.size(), mesh.vertices.size() / 14);
   // A tenth of a voxel: the edge interpolation is linear, the trilinear field nearly so.
-  EXPECT_LT(median(on_surface), 0.1 * kVolumeM / kResolution);
+  EXPECT_LT(util::median(on_surface), 0.1 * kVolumeM / kResolution);
 }
 
 // People walking through the view, their depth zeroed by the dataset's masks: tracking holds, and
