@@ -47,7 +47,7 @@ if(TARGET vkslam_test_vulkan)
   vkslam_add_test_folder(features slam/features vkslam_test_vulkan vkslam_features vkslam_synthetic)
 endif()
 # The CLI tests run build/bin/vkslam as a user would.
-vkslam_add_test_folder(cli cli)
+vkslam_add_test_folder(cli cli ${OpenCV_LIBS})
 if(TARGET test_cli)
   add_dependencies(test_cli vkslam vkslam_shaders)
 endif()

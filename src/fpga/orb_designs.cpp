@@ -58,7 +58,7 @@ std::vector<Design> orb_designs() {
   {
     Annotation a = streaming_ip(3);
     a.transfers = {{"frame in over DMA, a pixel a beat", pixels, 1, Direction::Read}};
-    designs.push_back(design("orb/fast", "Extractor IP: FAST on the radius-3 circle, II=1",
+    designs.push_back(design("orb/fast_detect", "Extractor IP: FAST on the radius-3 circle, II=1",
                              std::move(a), "sec. 3.5.2, 3.6, 4.2"));
   }
   {

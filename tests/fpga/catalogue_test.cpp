@@ -87,7 +87,7 @@ TEST(FpgaCatalogue, OrbExtractionAsInTheHiloSeed) {
   EXPECT_NEAR(r.time_ms, 17.659, 17.659 * 0.01);
   EXPECT_EQ(r.bound, "memory");
   EXPECT_DOUBLE_EQ(r.compute_cycles, 640.0 * 480.0 + 18 * 640 + 18);
-  for (const char* node : {"orb/gaussian_blur", "orb/fast", "orb/rbrief"}) {
+  for (const char* node : {"orb/gaussian_blur", "orb/fast_detect", "orb/rbrief"}) {
     SCOPED_TRACE(node);
     const std::vector<Design> ips = designs_for_node(node);
     ASSERT_EQ(ips.size(), 1u);
