@@ -5,12 +5,16 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "cli/command.hpp"
 #include "cli/world_options.hpp"
 #include "fpga/catalogue.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/dense/kfusion_run.hpp"
+#include "slam/features/orbvo_run.hpp"
+#include "slam/features/vulkan_frontend.hpp"
 #include "slam/report/sections.hpp"
 #include "slam/synthetic/synthetic_sequence.hpp"
 #include "slam/viz/viz.hpp"
@@ -175,7 +179,47 @@ int run(const DemoOptions& options) {
                      "KinectFusion's last render: input depth, tracking result, volume");
   }
 
-  std::map<std::string, double> measured;
+  // ORB on the GPU (the HiLo seed's extractor, bit-identical to cv::ORB) and RGB-D feature
+  // odometry on the same sequence.
+  slam::VulkanOrbFrontend orb(context);
+  cv::Mat first_gray;
+  cv::cvtColor(dataset->frame(0).rgb, first_gray, cv::COLOR_BGR2GRAY);
+  const slam::Features first = orb.extract(first_gray);
+  cv::Mat drawn;
+  cv::drawKeypoints(first_gray, first.keypoints, drawn, cv::Scalar(0, 255, 0),
+                    cv::DrawMatchesFlags::DRAW_RICH_KEYPOINTS);
+  slam::OrbvoRunOptions orbvo_options;
+  const slam::OrbvoRunSummary vo =
+      slam::run_orbvo(orb, *dataset, orbvo_options, out.path() / "orbvo", &context);
+  report.section("ORB features and RGB-D odometry");
+  char vo_line[512];
+  std::snprintf(vo_line, sizeof(vo_line),
+                "The ORB extractor on the GPU (pyramid, FAST, Harris, orientation, rotated BRIEF; "
+                "the same keypoints and descriptors as cv::ORB) and the GPU Hamming matcher, then "
+                "3-point RANSAC and Umeyama on the depth: %u frames, %u tracked, %u lost, %u "
+                "keyframes, median %.0f keypoints and %.0f inliers, extraction %.1f ms a frame. "
+                "Full report: orbvo/report.html.",
+                vo.frames, vo.tracked, vo.lost, vo.keyframes, vo.median_keypoints,
+                vo.median_inliers, vo.median_extract_ms);
+  report.paragraph(vo_line);
+  report.image_png(slam::viz::encode_png(drawn),
+                   std::to_string(first.keypoints.size()) +
+                       " ORB keypoints of the first frame (circle: size, line: angle)");
+  if (vo.evaluation) {
+    char accuracy[128];
+    std::snprintf(accuracy, sizeof(accuracy), "ATE RMSE %.1f mm, RPE RMSE %.1f mm over %zu poses.",
+                  vo.evaluation->ate.rmse_m * 1000, vo.evaluation->rpe.rmse_m * 1000,
+                  vo.evaluation->ate.count);
+    report.paragraph(accuracy);
+  }
+  if (!vo.trajectory_png.empty()) {
+    report.image_png(vo.trajectory_png, "The odometry's trajectory aligned onto the ground truth");
+  }
+  if (!vo.matches_png.empty()) {
+    report.image_png(vo.matches_png, "A frame's matches to its keyframe (inliers of RANSAC)");
+  }
+
+  std::map<std::string, double> measured = vo.median_kernel_ms;
   for (const vk::NodeTiming& t : renderer.graph().timings()) {
     measured[t.name] = t.median_ms;
   }
@@ -202,6 +246,14 @@ int run(const DemoOptions& options) {
     std::printf(", ATE RMSE %.1f mm", kf.evaluation->ate.rmse_m * 1000);
   }
   std::printf("; kfusion/ has its report, trajectory, volume.tsdf and mesh.ply\n");
+  std::printf(
+      "orb odometry: %u frames, %u tracked, %u lost, median %.0f keypoints, %.1f ms "
+      "extraction a frame",
+      vo.frames, vo.tracked, vo.lost, vo.median_keypoints, vo.median_extract_ms);
+  if (vo.evaluation) {
+    std::printf(", ATE RMSE %.1f mm", vo.evaluation->ate.rmse_m * 1000);
+  }
+  std::printf("; orbvo/ has its report and trajectory\n");
   return 0;
 }
 

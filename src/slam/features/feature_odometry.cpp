@@ -1,0 +1,211 @@
+#include "slam/features/feature_odometry.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "util/error.hpp"
+
+namespace vkslam::slam {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+double rotation_deg(const Eigen::Isometry3d& T) {
+  return Eigen::AngleAxisd(T.rotation()).angle() * 180.0 / std::numbers::pi;
+}
+
+bool on_depth_edge(const cv::Mat& depth_m, int x, int y, double max_step_m) {
+  for (int v = std::max(0, y - 1); v <= std::min(depth_m.rows - 1, y + 1); ++v) {
+    for (int u = std::max(0, x - 1); u <= std::min(depth_m.cols - 1, x + 1); ++u) {
+      const double d = depth_m.at<float>(v, u);
+      if (!(d > 0) || std::abs(d - depth_m.at<float>(y, x)) > max_step_m) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+double depth_noise_sigma_m(double z) {
+  return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+}
+
+Eigen::Vector3d back_project(const Intrinsics& k, double u, double v, double z) {
+  return {(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z};
+}
+
+FrameFeatures with_depth(const Features& features, const cv::Mat& depth_m, const Intrinsics& k,
+                         double min_depth_m, double max_depth_m, double max_depth_step) {
+  FrameFeatures out;
+  std::vector<int> rows;
+  for (std::size_t i = 0; i < features.keypoints.size(); ++i) {
+    const cv::KeyPoint& kp = features.keypoints[i];
+    const int x = static_cast<int>(std::lround(kp.pt.x));
+    const int y = static_cast<int>(std::lround(kp.pt.y));
+    if (x < 0 || y < 0 || x >= depth_m.cols || y >= depth_m.rows) {
+      continue;
+    }
+    const double z = depth_m.at<float>(y, x);
+    if (!(z >= min_depth_m && z <= max_depth_m)) {
+      continue;
+    }
+    if (max_depth_step > 0 && on_depth_edge(depth_m, x, y, z * max_depth_step)) {
+      continue;
+    }
+    out.keypoints.push_back(kp);
+    out.points.push_back(back_project(k, kp.pt.x, kp.pt.y, z));
+    rows.push_back(static_cast<int>(i));
+  }
+  out.descriptors.create(static_cast<int>(rows.size()), features.descriptors.cols, CV_8U);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    features.descriptors.row(rows[r]).copyTo(out.descriptors.row(static_cast<int>(r)));
+  }
+  return out;
+}
+
+FeatureOdometry::FeatureOdometry(FeatureFrontend& frontend, const Intrinsics& intrinsics,
+                                 const FeatureOdometryOptions& options)
+    : frontend_(frontend),
+      intrinsics_(intrinsics),
+      options_(options),
+      last_pose_(options.initial_pose) {
+  if (!(intrinsics.fx > 0 && intrinsics.fy > 0)) {
+    throw Error("feature odometry: the camera's focal lengths must be positive");
+  }
+  if (!(options.min_depth_m >= 0 && options.max_depth_m > options.min_depth_m)) {
+    throw Error("feature odometry: the depth range must have min < max");
+  }
+  if (!(options.ransac.inlier_threshold_m > 0)) {
+    throw Error("feature odometry: the inlier threshold must be positive");
+  }
+  options_.min_inliers = std::max<std::size_t>(options_.min_inliers, 3);
+  options_.ransac.min_inliers = options_.min_inliers;
+  options_.min_keypoints = std::max(options_.min_keypoints, options_.min_inliers);
+}
+
+OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& depth_m) {
+  const auto start = Clock::now();
+  if (image.type() != CV_8UC3 && image.type() != CV_8UC1) {
+    throw Error("feature odometry: the image must be 8-bit BGR or grey");
+  }
+  if (depth_m.type() != CV_32FC1 || depth_m.size() != image.size()) {
+    throw Error("feature odometry: the depth must be float metres of the image's size (" +
+                std::to_string(image.cols) + "x" + std::to_string(image.rows) + ")");
+  }
+  OdometryFrameResult r;
+  r.index = frames_++;
+  cv::Mat gray;
+  if (image.type() == CV_8UC3) {
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  } else {
+    gray = image;
+  }
+  const Features features = frontend_.extract(gray);
+  if (features.descriptors.rows != static_cast<int>(features.keypoints.size()) ||
+      (!features.keypoints.empty() && features.descriptors.type() != CV_8U)) {
+    throw Error("feature odometry: the " + frontend_.name() +
+                " frontend gave descriptors that are not one 8-bit row per keypoint");
+  }
+  auto frame = std::make_shared<FrameFeatures>(
+      with_depth(features, depth_m, intrinsics_, options_.min_depth_m, options_.max_depth_m,
+                 options_.max_depth_step));
+  frame->index = r.index;
+  frame->gray = gray;
+  r.extract_ms = ms_since(start);
+  r.keypoints = features.keypoints.size();
+  r.with_depth = frame->points.size();
+  const bool enough = frame->points.size() >= options_.min_keypoints;
+
+  auto make_keyframe = [&](const Eigen::Isometry3d& pose) {
+    frame->world_from_camera = pose;
+    keyframe_ = frame;
+    ++keyframes_;
+    r.keyframe = true;
+  };
+
+  if (!keyframe_) {  // the first frame
+    r.world_from_camera = last_pose_;
+    if (enough) {
+      make_keyframe(last_pose_);
+    } else {
+      r.lost = true;
+      r.failure = std::to_string(frame->points.size()) + " keypoints with depth";
+    }
+    r.frame = frame;
+    r.total_ms = ms_since(start);
+    return r;
+  }
+
+  r.reference = keyframe_;
+  if (enough) {
+    const auto match_start = Clock::now();
+    r.matched = frontend_.match(frame->descriptors, keyframe_->descriptors);
+    r.match_ms = ms_since(match_start);
+    r.matches = r.matched.size();
+    r.matched_to_keyframe = true;
+
+    const auto ransac_start = Clock::now();
+    std::vector<Eigen::Vector3d> from, to;
+    std::vector<double> weights;
+    from.reserve(r.matched.size());
+    to.reserve(r.matched.size());
+    for (const cv::DMatch& m : r.matched) {
+      from.push_back(frame->points.at(static_cast<std::size_t>(m.queryIdx)));
+      to.push_back(keyframe_->points.at(static_cast<std::size_t>(m.trainIdx)));
+      if (options_.weight_by_depth_noise) {
+        const double a = depth_noise_sigma_m(from.back().z());
+        const double b = depth_noise_sigma_m(to.back().z());
+        weights.push_back(1.0 / (a * a + b * b));
+      }
+    }
+    RansacOptions ransac = options_.ransac;
+    ransac.seed = options_.ransac.seed + r.index;  // repeatable, but not the same draws each frame
+    const RigidMotionResult motion = estimate_rigid_motion(from, to, ransac, weights);
+    r.ransac_ms = ms_since(ransac_start);
+    r.inlier_mask = motion.inlier_mask;
+    if (motion.ok) {
+      r.tracked = true;
+      r.inliers = motion.inliers;
+      r.keyframe_from_frame = motion.T_to_from;
+    } else {
+      r.failure = motion.failure;
+    }
+  } else {
+    r.failure = std::to_string(frame->points.size()) + " keypoints with depth, fewer than " +
+                std::to_string(options_.min_keypoints);
+  }
+
+  if (r.tracked) {
+    consecutive_lost_ = 0;
+    r.world_from_camera = keyframe_->world_from_camera * r.keyframe_from_frame;
+    last_pose_ = r.world_from_camera;
+    const bool new_keyframe =
+        r.inliers < options_.keyframe_min_inliers ||
+        r.keyframe_from_frame.translation().norm() > options_.keyframe_max_translation_m ||
+        rotation_deg(r.keyframe_from_frame) > options_.keyframe_max_rotation_deg;
+    if (new_keyframe) {
+      make_keyframe(r.world_from_camera);
+    }
+  } else {
+    r.lost = true;
+    r.world_from_camera = last_pose_;
+    if (++consecutive_lost_ >= options_.max_lost_before_reset && enough) {
+      consecutive_lost_ = 0;
+      make_keyframe(last_pose_);
+    }
+  }
+  r.frame = frame;
+  r.total_ms = ms_since(start);
+  return r;
+}
+
+}  // namespace vkslam::slam
