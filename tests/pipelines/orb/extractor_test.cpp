@@ -1,12 +1,14 @@
 // The whole extractor against cv::ORB (Debian's OpenCV 4.6) with the same parameters on the same
-// images: detectAndCompute's keypoints (x, y, octave), angles and descriptors, and compute() on
-// OpenCV's own keypoints. OpenCV is the reference here; nothing is compared with vkslam's output.
+// images (rendered frames, photo-like images and OpenCV's sample photographs):
+// detectAndCompute's keypoints (x, y, octave), angles and descriptors, and compute() on OpenCV's
+// own keypoints. OpenCV is the reference here; nothing is compared with vkslam's output.
 #include "pipelines/orb/extractor.hpp"
 
 #include <gtest/gtest.h>
 
 #include <map>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <tuple>
 
@@ -124,6 +126,19 @@ TEST(OrbExtractor, IsADropInForOpenCvWithTheSeedSettings) {
   OrbParams fast = seed_params();
   fast.score = orb::ScoreType::Fast;
   expect_drop_in(fast, test::photo_like(rng, 640, 480), "photo-like, seed settings, FAST score");
+}
+
+// OpenCV's sample photographs (Debian's opencv-doc, installed by scripts/bootstrap): a face, a
+// building, fruit, an aerial view and a cluttered desk, at their own sizes.
+TEST(OrbExtractor, IsADropInForOpenCvOnNaturalPhotographs) {
+  const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
+  for (const char* name :
+       {"baboon.jpg", "building.jpg", "fruits.jpg", "aero1.jpg", "box_in_scene.png"}) {
+    const cv::Mat gray = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(gray.empty()) << dir << name << " is missing: run scripts/bootstrap (opencv-doc)";
+    expect_drop_in(OrbParams{}, gray, name);
+    expect_drop_in(seed_params(), gray, name);
+  }
 }
 
 TEST(OrbExtractor, ComputeDropsKeypointsOpenCvDrops) {
