@@ -45,6 +45,33 @@ TEST(FpgaModelCli, JsonHasTheDesigns) {
   EXPECT_TRUE(names.count("kfusion/bilateral_filter"));
 }
 
+// --measure runs the seeds' pipelines on this device: every KinectFusion and ORB design gets its
+// node's GPU time, and without --measure none has one.
+TEST(FpgaModelCli, MeasurePutsTheVulkanTimeBesideEachDesign) {
+  const CommandResult r = run_vkslam({"fpga-model", "--measure", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, testing::Not(testing::HasSubstr(kValidation)));
+  const nlohmann::json json = nlohmann::json::parse(r.out);
+  std::set<std::string> measured;
+  for (const nlohmann::json& row : json) {
+    const std::string name = row.at("design").get<std::string>();
+    if (name.rfind("kfusion/", 0) == 0 || name.rfind("orb/", 0) == 0) {
+      ASSERT_TRUE(row.at("measured_vulkan_ms").is_number()) << name;
+      EXPECT_GT(row.at("measured_vulkan_ms").get<double>(), 0.0) << name;
+      measured.insert(name);
+    }
+  }
+  for (const char* node : {"kfusion/integrate", "kfusion/raycast", "kfusion/bilateral_filter",
+                           "kfusion/frame", "orb/extract", "orb/rbrief", "orb/fast_detect"}) {
+    EXPECT_TRUE(measured.count(node)) << node;
+  }
+  const CommandResult plain = run_vkslam({"fpga-model", "--json"});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  for (const nlohmann::json& row : nlohmann::json::parse(plain.out)) {
+    EXPECT_TRUE(row.at("measured_vulkan_ms").is_null());
+  }
+}
+
 TEST(FpgaModelCli, FiltersByBoardAndDesign) {
   const CommandResult r =
       run_vkslam({"fpga-model", "--json", "--board", "zcu102", "--design", "integrate"});
