@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/dataset_options.hpp"
 #include "cli/number_list.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/dense/kfusion_run.hpp"
@@ -104,12 +105,7 @@ const Registration registration{{
     [](CLI::App& app) {
       auto o = std::make_shared<KfusionOptions>();
       kfusion::KinectFusionConfig& c = o->run.config;
-      app.add_option("--dataset", o->dataset, "TUM RGB-D folder, ICL-NUIM folder or SLAMBench .raw")
-          ->required();
-      app.add_option("--format", o->format, "Dataset format")
-          ->check(CLI::IsMember({"auto", "tum", "iclnuim", "raw"}))
-          ->capture_default_str();
-      app.add_option("--out", o->out, "Output folder (replaced only when complete)")->required();
+      add_dataset_options(app, o->dataset, o->format, o->out);
       app.add_option("--compute-size-ratio", c.compute_size_ratio, "Input size / compute size")
           ->check(CLI::Range(1u, 8u))
           ->capture_default_str();

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/dataset_options.hpp"
 #include "cli/number_list.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/features/opencv_frontend.hpp"
@@ -123,12 +124,7 @@ const Registration registration{{
     [](CLI::App& app) {
       auto o = std::make_shared<OrbvoOptions>();
       slam::FeatureOdometryOptions& d = o->run.odometry;
-      app.add_option("--dataset", o->dataset, "TUM RGB-D folder, ICL-NUIM folder or SLAMBench .raw")
-          ->required();
-      app.add_option("--format", o->format, "Dataset format")
-          ->check(CLI::IsMember({"auto", "tum", "iclnuim", "raw"}))
-          ->capture_default_str();
-      app.add_option("--out", o->out, "Output folder (replaced only when complete)")->required();
+      add_dataset_options(app, o->dataset, o->format, o->out);
       app.add_option("--frontend", o->frontend,
                      "Feature extractor and matcher: vulkan (vkslam's ORB and matcher on the GPU) "
                      "or opencv (cv::ORB, cv::BFMatcher; the same results on the CPU)")

@@ -12,6 +12,7 @@
 #include "slam/datasets/image_io.hpp"
 #include "slam/eval/trajectory.hpp"
 #include "slam/report/sections.hpp"
+#include "slam/viz/trajectory_plot.hpp"
 #include "slam/viz/viz.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
@@ -62,30 +63,6 @@ std::string csv_number(double v) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.4f", v);
   return text;
-}
-
-cv::Mat trajectory_plot(const std::vector<StampedPose>& gt, const std::vector<StampedPose>& est,
-                        const Eigen::Isometry3d& T_gt_est) {
-  viz::Path truth{"ground truth", {}, cv::Scalar(40, 160, 40), {}};
-  viz::Path estimate{"KinectFusion (aligned)", {}, cv::Scalar(200, 80, 20), {}};
-  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-  for (const StampedPose& p : gt) {
-    truth.points.emplace_back(p.T_world_camera.translation().head<2>());
-  }
-  for (const StampedPose& p : est) {
-    estimate.points.emplace_back((T_gt_est * p.T_world_camera).translation().head<2>());
-  }
-  for (const auto* path : {&truth, &estimate}) {
-    for (const auto& q : path->points) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-  }
-  const double pad = std::max(0.1, 0.15 * (hi - lo).maxCoeff());
-  lo -= Eigen::Vector2d(pad, pad);
-  hi += Eigen::Vector2d(pad, pad);
-  return viz::top_down_plan(lo, hi, {}, {truth, estimate}, 800,
-                            "Camera path from above (x, y of the ground truth's frame)");
 }
 
 // The final map seen from outside, as `vkslam render --orbit 12` sees it: from above the first
@@ -321,7 +298,8 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
          {"RPE (1 frame)", csv_number(e.rpe.rmse_m), csv_number(e.rpe.mean_m),
           csv_number(e.rpe.median_m), csv_number(e.rpe.std_m), csv_number(e.rpe.max_m),
           std::to_string(e.rpe.count)}});
-    summary.trajectory_png = viz::encode_png(trajectory_plot(truth, estimate, e.T_gt_est));
+    summary.trajectory_png =
+        viz::encode_png(viz::trajectory_plot(truth, estimate, e.T_gt_est, "KinectFusion"));
     report.image_png(summary.trajectory_png,
                      "Ground truth and the KinectFusion trajectory aligned onto it (Umeyama)");
   }

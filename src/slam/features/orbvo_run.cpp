@@ -8,6 +8,7 @@
 
 #include "slam/eval/trajectory.hpp"
 #include "slam/report/sections.hpp"
+#include "slam/viz/trajectory_plot.hpp"
 #include "slam/viz/viz.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
@@ -38,30 +39,6 @@ struct Row {
   double timestamp;
   OdometryFrameResult r;  // without its images (frame, reference reset)
 };
-
-cv::Mat trajectory_plot(const std::vector<StampedPose>& gt, const std::vector<StampedPose>& est,
-                        const Eigen::Isometry3d& T_gt_est, const std::string& name) {
-  viz::Path truth{"ground truth", {}, cv::Scalar(40, 160, 40), {}};
-  viz::Path estimate{name + " (aligned)", {}, cv::Scalar(200, 80, 20), {}};
-  for (const StampedPose& p : gt) {
-    truth.points.emplace_back(p.T_world_camera.translation().head<2>());
-  }
-  for (const StampedPose& p : est) {
-    estimate.points.emplace_back((T_gt_est * p.T_world_camera).translation().head<2>());
-  }
-  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-  for (const auto* path : {&truth, &estimate}) {
-    for (const auto& q : path->points) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-  }
-  const double pad = std::max(0.1, 0.15 * (hi - lo).maxCoeff());
-  lo -= Eigen::Vector2d(pad, pad);
-  hi += Eigen::Vector2d(pad, pad);
-  return viz::top_down_plan(lo, hi, {}, {truth, estimate}, 800,
-                            "Camera path from above (x, y of the ground truth's frame)");
-}
 
 cv::Mat to_bgr(const cv::Mat& gray) {
   cv::Mat bgr;
@@ -242,7 +219,7 @@ OrbvoRunSummary run_orbvo(FeatureFrontend& frontend, const Dataset& dataset,
          {"RPE (1 frame)", number(e.rpe.rmse_m), number(e.rpe.mean_m), number(e.rpe.median_m),
           number(e.rpe.std_m), number(e.rpe.max_m), std::to_string(e.rpe.count)}});
     summary.trajectory_png =
-        viz::encode_png(trajectory_plot(truth, estimate, e.T_gt_est, "odometry"));
+        viz::encode_png(viz::trajectory_plot(truth, estimate, e.T_gt_est, "odometry"));
     report.image_png(summary.trajectory_png,
                      "Ground truth and the odometry trajectory aligned onto it (Umeyama)");
   } else {
