@@ -195,6 +195,16 @@ std::string format_table(const std::vector<ReportRow>& rows) {
   for (std::size_t i = 0; i < notes.size(); ++i) {
     out += "\n[" + std::to_string(i + 1) + "] " + notes[i] + "\n";
   }
+  bool scope_header = false;
+  for (const ReportRow& row : rows) {
+    if (row.design.reported_ms && !row.design.reported_scope.empty()) {
+      if (!scope_header) {
+        out += "\nwhat the paper's times cover:\n";
+        scope_header = true;
+      }
+      out += "  " + row.design.label() + ": " + row.design.reported_scope + "\n";
+    }
+  }
 
   std::vector<std::string> board_ids;
   for (const ReportRow& row : rows) {

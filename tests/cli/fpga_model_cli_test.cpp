@@ -72,6 +72,17 @@ TEST(FpgaModelCli, MeasurePutsTheVulkanTimeBesideEachDesign) {
   }
 }
 
+// HiLo's Table 1 beside its design: the FPGA's time as the paper time, the i9's and the ARM's in
+// what that time covers.
+TEST(FpgaModelCli, SaysWhatThePapersTimesCover) {
+  const CommandResult r = run_vkslam({"fpga-model", "--design", "orb/extract"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, testing::HasSubstr("17.659"));
+  EXPECT_THAT(r.out, testing::HasSubstr("what the paper's times cover"));
+  EXPECT_THAT(r.out, testing::HasSubstr("0.04291 s on a 2.3 GHz 8-core Intel Core i9"));
+  EXPECT_THAT(r.out, testing::HasSubstr("0.148055 s on the PYNQ's 667 MHz dual-core ARM"));
+}
+
 TEST(FpgaModelCli, FiltersByBoardAndDesign) {
   const CommandResult r =
       run_vkslam({"fpga-model", "--json", "--board", "zcu102", "--design", "integrate"});

@@ -331,7 +331,7 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   rows.push_back({"whole frame", report::format_ms(summary.median_frame_gpu_ms)});
   measured["kfusion/frame"] = summary.median_frame_gpu_ms;
   report.table({"kernel", "median ms"}, rows);
-  report::add_fpga_section(report, measured);
+  report::add_fpga_section(report, measured, "kfusion/");
   for (const vk::Graph* g : kf.graphs()) {
     report::add_graph_section(report, *g);
   }

@@ -239,7 +239,7 @@ OrbvoRunSummary run_orbvo(FeatureFrontend& frontend, const Dataset& dataset,
       table.push_back({kernel, report::format_ms(ms)});
     }
     report.table({"node", "median ms"}, table);
-    report::add_fpga_section(report, summary.median_kernel_ms);
+    report::add_fpga_section(report, summary.median_kernel_ms, "orb/");
   }
   util::write_text_atomic(out.path() / "report.html", report.html());
   out.commit();

@@ -77,11 +77,18 @@ void add_graph_section(util::HtmlReport& report, const vk::Graph& graph) {
 }
 
 void add_fpga_section(util::HtmlReport& report,
-                      const std::map<std::string, double>& measured_vulkan_ms) {
+                      const std::map<std::string, double>& measured_vulkan_ms,
+                      const std::string& node_prefix) {
   report.section("FPGA designs: paper, model and Vulkan");
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> notes;
   for (const fpga::Design& design : fpga::catalogue()) {
+    if (design.name.rfind(node_prefix, 0) != 0) {
+      continue;
+    }
+    if (design.reported_ms && !design.reported_scope.empty()) {
+      notes.push_back(design.label() + ", the paper's time: " + design.reported_scope);
+    }
     std::optional<double> measured;
     if (auto it = measured_vulkan_ms.find(design.name); it != measured_vulkan_ms.end()) {
       measured = it->second;

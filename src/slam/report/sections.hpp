@@ -16,10 +16,12 @@ void add_device_section(util::HtmlReport& report, const vk::Context& context);
 // barriers the graph derived.
 void add_graph_section(util::HtmlReport& report, const vk::Graph& graph);
 
-// Every design of the FPGA catalogue: the paper's time, the model's and, where a graph node of
-// that name was measured here, the Vulkan time (median ms by node name).
+// The designs of the FPGA catalogue whose node starts with `node_prefix` (all by default): the
+// paper's time and what it covers, the model's and, where a graph node of that name was measured
+// here, the Vulkan time (median ms by node name).
 void add_fpga_section(util::HtmlReport& report,
-                      const std::map<std::string, double>& measured_vulkan_ms);
+                      const std::map<std::string, double>& measured_vulkan_ms,
+                      const std::string& node_prefix = "");
 
 std::string format_ms(double ms);
 std::string format_bytes(double bytes);
