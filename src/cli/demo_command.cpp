@@ -160,13 +160,7 @@ int run(const DemoOptions& options) {
   report.paragraph(kf_line);
   if (kf.evaluation) {
     const auto& e = *kf.evaluation;
-    report.table({"metric", "RMSE m", "mean m", "median m", "S.D. m", "pairs"},
-                 {{"ATE", slam::report::format_ms(e.ate.rmse_m),
-                   slam::report::format_ms(e.ate.mean_m), slam::report::format_ms(e.ate.median_m),
-                   slam::report::format_ms(e.ate.std_m), std::to_string(e.ate.count)},
-                  {"RPE (1 frame)", slam::report::format_ms(e.rpe.rmse_m),
-                   slam::report::format_ms(e.rpe.mean_m), slam::report::format_ms(e.rpe.median_m),
-                   slam::report::format_ms(e.rpe.std_m), std::to_string(e.rpe.count)}});
+    slam::report::add_accuracy_section(report, e);
   }
   if (!kf.trajectory_png.empty()) {
     report.image_png(kf.trajectory_png, "KinectFusion's trajectory aligned onto the ground truth");

@@ -1,4 +1,5 @@
 #include "pipelines/kfusion/kinect_fusion.hpp"
+#include "pipelines/kfusion/rgba_image.hpp"
 
 #include <cmath>
 
@@ -15,18 +16,6 @@ std::string kernel_label(const vk::Node& node) {
   const std::string name = node.kernel() ? node.kernel()->name() : node.name();
   const std::string prefix = "kfusion/";
   return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
-}
-
-cv::Mat rgba_to_bgr(const vk::Buffer& buffer, ImageSize size) {
-  const std::vector<std::uint32_t> rgba = buffer.download_as<std::uint32_t>(size.pixels());
-  cv::Mat out(static_cast<int>(size.height), static_cast<int>(size.width), CV_8UC3);
-  for (std::size_t i = 0; i < rgba.size(); ++i) {
-    const std::uint32_t c = rgba[i];
-    out.at<cv::Vec3b>(static_cast<int>(i / size.width), static_cast<int>(i % size.width)) =
-        cv::Vec3b(static_cast<std::uint8_t>((c >> 16) & 0xFF),
-                  static_cast<std::uint8_t>((c >> 8) & 0xFF), static_cast<std::uint8_t>(c & 0xFF));
-  }
-  return out;
 }
 
 void check_config(const KinectFusionConfig& c) {
@@ -292,13 +281,16 @@ FrameResult KinectFusion::process(const cv::Mat& depth_m,
 }
 
 cv::Mat KinectFusion::render_depth() const {
-  return rgba_to_bgr(impl_->depth_rgba, impl_->size);
+  return rgba_to_bgr(impl_->depth_rgba.download_as<std::uint32_t>(impl_->size.pixels()),
+                     impl_->size);
 }
 cv::Mat KinectFusion::render_track() const {
-  return rgba_to_bgr(impl_->track_rgba, impl_->size);
+  return rgba_to_bgr(impl_->track_rgba.download_as<std::uint32_t>(impl_->size.pixels()),
+                     impl_->size);
 }
 cv::Mat KinectFusion::render_volume() const {
-  return rgba_to_bgr(impl_->volume_rgba, impl_->size);
+  return rgba_to_bgr(impl_->volume_rgba.download_as<std::uint32_t>(impl_->size.pixels()),
+                     impl_->size);
 }
 
 cv::Mat KinectFusion::raycast_depth(const Eigen::Isometry3d& world_from_camera) {

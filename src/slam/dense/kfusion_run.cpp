@@ -290,14 +290,7 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   }
   if (summary.evaluation) {
     const auto& e = *summary.evaluation;
-    report.section("Accuracy against the ground truth");
-    report.table(
-        {"metric", "RMSE m", "mean m", "median m", "S.D. m", "max m", "pairs"},
-        {{"ATE", csv_number(e.ate.rmse_m), csv_number(e.ate.mean_m), csv_number(e.ate.median_m),
-          csv_number(e.ate.std_m), csv_number(e.ate.max_m), std::to_string(e.ate.count)},
-         {"RPE (1 frame)", csv_number(e.rpe.rmse_m), csv_number(e.rpe.mean_m),
-          csv_number(e.rpe.median_m), csv_number(e.rpe.std_m), csv_number(e.rpe.max_m),
-          std::to_string(e.rpe.count)}});
+    report::add_accuracy_section(report, e);
     summary.trajectory_png =
         viz::encode_png(viz::trajectory_plot(truth, estimate, e.T_gt_est, "KinectFusion"));
     report.image_png(summary.trajectory_png,

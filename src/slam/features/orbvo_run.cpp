@@ -211,13 +211,7 @@ OrbvoRunSummary run_orbvo(FeatureFrontend& frontend, const Dataset& dataset,
   report.paragraph(line);
   if (summary.evaluation) {
     const auto& e = *summary.evaluation;
-    report.section("Accuracy against the ground truth");
-    report.table(
-        {"metric", "RMSE m", "mean m", "median m", "S.D. m", "max m", "pairs"},
-        {{"ATE", number(e.ate.rmse_m), number(e.ate.mean_m), number(e.ate.median_m),
-          number(e.ate.std_m), number(e.ate.max_m), std::to_string(e.ate.count)},
-         {"RPE (1 frame)", number(e.rpe.rmse_m), number(e.rpe.mean_m), number(e.rpe.median_m),
-          number(e.rpe.std_m), number(e.rpe.max_m), std::to_string(e.rpe.count)}});
+    report::add_accuracy_section(report, e);
     summary.trajectory_png =
         viz::encode_png(viz::trajectory_plot(truth, estimate, e.T_gt_est, "odometry"));
     report.image_png(summary.trajectory_png,

@@ -76,6 +76,22 @@ void add_graph_section(util::HtmlReport& report, const vk::Graph& graph) {
   report.table({"before", "buffer", "hazard", "orders the next replay"}, barrier_rows);
 }
 
+void add_accuracy_section(util::HtmlReport& report, const TrajectoryEvaluation& evaluation) {
+  const auto row = [](const char* metric, const ErrorStatistics& e) {
+    const auto number = [](double v) {
+      char text[32];
+      std::snprintf(text, sizeof(text), "%.4f", v);
+      return std::string(text);
+    };
+    return std::vector<std::string>{
+        metric,          number(e.rmse_m), number(e.mean_m),       number(e.median_m),
+        number(e.std_m), number(e.max_m),  std::to_string(e.count)};
+  };
+  report.section("Accuracy against the ground truth");
+  report.table({"metric", "RMSE m", "mean m", "median m", "S.D. m", "max m", "pairs"},
+               {row("ATE", evaluation.ate), row("RPE (1 frame)", evaluation.rpe)});
+}
+
 void add_fpga_section(util::HtmlReport& report,
                       const std::map<std::string, double>& measured_vulkan_ms,
                       const std::string& node_prefix) {

@@ -1,9 +1,11 @@
 #pragma once
 // Report sections every pipeline's report shares: the device, a dataflow graph with its
-// measured node times, tiers and barriers, and the FPGA model beside the paper and Vulkan.
+// measured node times, tiers and barriers, the FPGA model beside the paper and Vulkan, and a
+// trajectory's accuracy against the ground truth.
 #include <map>
 #include <string>
 
+#include "slam/eval/evaluate.hpp"
 #include "util/html_report.hpp"
 #include "vk/context.hpp"
 #include "vk/graph.hpp"
@@ -11,6 +13,10 @@
 namespace vkslam::slam::report {
 
 void add_device_section(util::HtmlReport& report, const vk::Context& context);
+
+// "Accuracy against the ground truth": ATE and RPE (RMSE, mean, median, S.D., max in metres, to
+// 0.1 mm, and the pairs).
+void add_accuracy_section(util::HtmlReport& report, const TrajectoryEvaluation& evaluation);
 
 // Nodes (kernel, workgroups, bindings with tiers, median time), bytes per tier, and the
 // barriers the graph derived.
