@@ -18,6 +18,8 @@
 
 namespace vkslam::cnn {
 
+// Constant tensors use the same four fields for their own shape: a 4-D weight [O, I, kH, kW] is
+// {n = O, c = I, h = kH, w = kW}, a 2-D one [O, I] is {O, I, 1, 1}, a 1-D one [C] is {1, C, 1, 1}.
 struct Shape {
   int n = 1;
   int c = 0;
@@ -39,8 +41,10 @@ enum class OpType {
   ConvTranspose,  // stride, padding, output_padding, dilation, groups
   BatchNorm,      // folded into the preceding Conv by fold_batch_norm where it can be
   Activation,     // `activation` applied alone
-  MaxPool,        // outputs[1], when present, receives the argmax indices (see below)
+  MaxPool,        // outputs[1], when present, receives the argmax indices (see below); floor
+                  // mode: an importer turns ceil mode into extra bottom/right padding
   MaxUnpool,      // inputs: values, indices; scatters into a zeroed tensor of `output_shape`
+                  // (default: (H - 1) stride - pads + kernel, as ONNX)
   AveragePool,    // windowed; count_include_pad says whether padding counts in the divisor
   GlobalAveragePool,
   Resize,  // bilinear or nearest, to `output_shape`'s h, w
