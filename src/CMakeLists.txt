@@ -31,6 +31,8 @@ add_dependencies(vkslam_orb vkslam_shaders)
 vkslam_library(vkslam_cnn ${src}/pipelines/cnn
                vkslam_vk vkslam_fpga Eigen3::Eigen ${OpenCV_LIBS})
 add_dependencies(vkslam_cnn vkslam_shaders)
+vkslam_library(vkslam_dynfilter ${src}/pipelines/dynfilter vkslam_vk ${OpenCV_LIBS})
+add_dependencies(vkslam_dynfilter vkslam_shaders)
 vkslam_library(vkslam_datasets ${src}/slam/datasets vkslam_eval Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_viz ${src}/slam/viz vkslam_eval vkslam_util Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_report ${src}/slam/report vkslam_eval vkslam_vk vkslam_fpga)
