@@ -36,7 +36,7 @@ add_dependencies(vkslam_dynfilter vkslam_shaders)
 vkslam_library(vkslam_datasets ${src}/slam/datasets vkslam_eval Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_viz ${src}/slam/viz vkslam_eval vkslam_util Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_report ${src}/slam/report vkslam_eval vkslam_vk vkslam_fpga)
-vkslam_library(vkslam_dense ${src}/slam/dense vkslam_kfusion vkslam_datasets vkslam_viz vkslam_report)
+vkslam_library(vkslam_dense ${src}/slam/dense vkslam_kfusion vkslam_dynfilter vkslam_datasets vkslam_viz vkslam_report)
 vkslam_library(vkslam_features ${src}/slam/features
                vkslam_orb vkslam_datasets vkslam_viz vkslam_report vkslam_eval)
 vkslam_library(vkslam_synthetic ${src}/slam/synthetic vkslam_synth vkslam_datasets vkslam_viz)

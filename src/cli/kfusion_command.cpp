@@ -140,10 +140,22 @@ const Registration registration{{
                      "fx,fy,cx,cy at the input size (default: the dataset's)");
       app.add_option("--poses", o->poses, "TUM trajectory: map at these poses, no tracking");
       app.add_option("--mask-dir", o->mask_dir,
-                     "Folder of <timestamp>.png person masks: depth under them is zeroed");
+                     "Folder of <timestamp>.png person masks: depth under them (expanded) is "
+                     "zeroed");
       app.add_option("--filter-dynamic", o->filter_dynamic,
-                     "none, or mask: zero depth under the dataset's own person masks")
+                     "none, or mask: zero depth under the dataset's own person masks, expanded")
           ->check(CLI::IsMember({"none", "mask"}))
+          ->capture_default_str();
+      auto& f = o->run.dynamic_filter;
+      app.add_option("--mask-kernel", f.kernel_w,
+                     "Side of the mean filter that expands person masks, pixels (kw = kh)")
+          ->check(CLI::Range(1, 255))
+          ->capture_default_str()
+          ->each([&f](const std::string& v) { f.kernel_h = std::stoi(v); });
+      app.add_option("--mask-threshold", f.beta,
+                     "Expanded mask: a pixel is removed where the share of person pixels in its "
+                     "window exceeds this")
+          ->check(CLI::Range(0.0f, 0.999f))
           ->capture_default_str();
       app.add_option("--frames", o->run.max_frames, "Process at most N frames (0: all)")
           ->check(CLI::Range(0u, 10000000u));

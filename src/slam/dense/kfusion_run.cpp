@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "pipelines/kfusion/marching_cubes.hpp"
@@ -36,14 +37,57 @@ std::string timestamp_name(double t) {
   return name;
 }
 
-void apply_mask(cv::Mat& depth_m, const cv::Mat& mask, const std::string& what) {
-  if (mask.empty()) {
-    return;
+// Person masks from every source the options name, combined (any marks the pixel), at the size
+// the first source gives (a network's output size, or the depth's for the 8-bit masks); none
+// when no source is set.
+cv::Mat person_map(const KfusionRunOptions& options, const RgbdFrame& frame,
+                   const std::string& what) {
+  cv::Mat person;
+  const auto combine = [&](const cv::Mat& mask, const std::string& source) {
+    if (mask.type() != CV_8UC1 || mask.size() != frame.depth_m.size()) {
+      throw Error(source + ": mask is not an 8-bit image of the depth's size (" +
+                  std::to_string(frame.depth_m.cols) + "x" + std::to_string(frame.depth_m.rows) +
+                  ")");
+    }
+    cv::Mat marked;
+    cv::Mat(mask > 0).convertTo(marked, CV_32F, 1.0 / 255.0);
+    person = person.empty() ? marked : cv::max(person, marked);
+  };
+  if (options.filter_dynamic_with_dataset_masks) {
+    if (frame.mask.empty()) {
+      throw Error(what + ": --filter-dynamic mask but the dataset has no mask for this frame");
+    }
+    combine(frame.mask, what);
   }
-  if (mask.size() != depth_m.size() || mask.type() != CV_8UC1) {
-    throw Error(what + ": mask is not an 8-bit image of the depth's size");
+  if (options.mask_dir) {
+    const fs::path mask_path = *options.mask_dir / (timestamp_name(frame.timestamp) + ".png");
+    combine(read_image(mask_path, cv::IMREAD_GRAYSCALE), mask_path.string());
   }
-  depth_m.setTo(0.0f, mask > 0);
+  if (options.segment_person) {
+    cv::Mat probability = options.segment_person(frame);
+    if (!person.empty()) {
+      cv::resize(probability, probability, person.size(), 0, 0, cv::INTER_LINEAR);
+      person = cv::max(person, probability);
+    } else {
+      person = probability;
+    }
+  }
+  return person;
+}
+
+// The dynamic filter at work on one frame: the person map, the expanded mask over the depth, and
+// the depth KinectFusion gets.
+cv::Mat filtered_montage(const cv::Mat& person, const cv::Mat& depth_m,
+                         const dynfilter::FilteredDepth& filtered) {
+  cv::Mat person_bgr;
+  cv::Mat person_8u;
+  cv::resize(person, person_8u, depth_m.size(), 0, 0, cv::INTER_LINEAR);
+  person_8u.convertTo(person_8u, CV_8U, 255.0);
+  cv::cvtColor(person_8u, person_bgr, cv::COLOR_GRAY2BGR);
+  cv::Mat labels = filtered.expanded_mask / 255;
+  const cv::Mat expanded = viz::label_overlay(viz::depth_colormap(depth_m, 4.0), labels);
+  return viz::montage({person_bgr, expanded, viz::depth_colormap(filtered.depth_m, 4.0)},
+                      {"person map", "expanded mask over the depth", "depth KinectFusion gets"}, 3);
 }
 
 // The input depth at compute size, as mm2meters samples it: pixel (x * ratio, y * ratio).
@@ -143,6 +187,9 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   progress.set_quiet(options.quiet);
   KfusionRunSummary summary;
   cv::Mat last_renders;
+  std::optional<dynfilter::DynamicFilter> dynamic_filter;
+  cv::Mat last_filtered;
+  std::vector<double> filter_ms;
   for (std::size_t i = 0; i < frames; ++i) {
     RgbdFrame frame = i == 0 ? first : dataset.frame(i);
     const std::string what = dataset.name() + " frame " + std::to_string(i);
@@ -151,16 +198,21 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
                   std::to_string(frame.depth_m.rows) + ", the first frame's was " +
                   std::to_string(first.depth_m.cols) + "x" + std::to_string(first.depth_m.rows));
     }
-    if (options.filter_dynamic_with_dataset_masks) {
-      if (frame.mask.empty()) {
-        throw Error(what + ": --filter-dynamic mask but the dataset has no mask for this frame");
+    if (const cv::Mat person = person_map(options, frame, what); !person.empty()) {
+      const dynfilter::MapSize person_size{person.cols, person.rows};
+      if (!dynamic_filter || dynamic_filter->person_size() != person_size) {
+        dynamic_filter.emplace(context, person_size,
+                               dynfilter::MapSize{frame.depth_m.cols, frame.depth_m.rows},
+                               options.dynamic_filter);
       }
-      apply_mask(frame.depth_m, frame.mask, what);
-    }
-    if (options.mask_dir) {
-      const fs::path mask_path = *options.mask_dir / (timestamp_name(frame.timestamp) + ".png");
-      const cv::Mat mask = read_image(mask_path, cv::IMREAD_GRAYSCALE);
-      apply_mask(frame.depth_m, mask, mask_path.string());
+      const dynfilter::FilteredDepth filtered = dynamic_filter->apply(person, frame.depth_m);
+      filter_ms.push_back(dynamic_filter->graph().last_run_ms());
+      if (i % render_every == 0 || last_filtered.empty()) {
+        last_filtered = filtered_montage(person, frame.depth_m, filtered);
+        util::write_file_atomic(out.path() / "renders" / ("filtered_" + std::to_string(i) + ".png"),
+                                viz::encode_png(last_filtered));
+      }
+      frame.depth_m = filtered.depth_m;
     }
     std::optional<Eigen::Isometry3d> pose;
     if (!known.empty()) {
@@ -287,6 +339,20 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   report.paragraph(line);
   if (options.poses) {
     report.paragraph("Mapped at the known poses of " + options.poses->string() + " (no tracking).");
+  }
+  if (!last_filtered.empty()) {
+    summary.filtered_png = viz::encode_png(last_filtered);
+    summary.median_dynamic_filter_ms = util::median(filter_ms);
+    const auto& f = options.dynamic_filter;
+    report.section("Dynamic-object filtering");
+    report.paragraph("Person masks expanded by a " + std::to_string(f.kernel_w) + "x" +
+                     std::to_string(f.kernel_h) + " mean filter and a threshold of " +
+                     csv_number(f.beta) +
+                     " (the dynamic-filtering seed's eq. 4-5), inverted and multiplied into the "
+                     "depth (eq. 6) before KinectFusion tracks and integrates it; the filter's "
+                     "four stages took a median " +
+                     report::format_ms(summary.median_dynamic_filter_ms) + " ms of GPU a frame.");
+    report.image_png(summary.filtered_png, "The last filtered frame");
   }
   if (summary.evaluation) {
     const auto& e = *summary.evaluation;

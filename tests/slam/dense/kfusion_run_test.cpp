@@ -336,12 +336,15 @@ TEST(KfusionRun, FilterDynamicMaskTracksWithPeople) {
   EXPECT_GE(masked.tracked, kFrames - 4);
   ASSERT_TRUE(masked.evaluation.has_value());
   EXPECT_LT(masked.evaluation->ate.rmse_m, kAteBoundM);
+  EXPECT_FALSE(masked.filtered_png.empty());
+  EXPECT_TRUE(fs::exists(dir / "masked" / "renders" / "filtered_0.png"));
 
   options.filter_dynamic_with_dataset_masks = false;
   const slam::KfusionRunSummary unmasked =
       slam::run_kfusion(test::context(), *dataset, options, dir / "unmasked");
   ASSERT_TRUE(unmasked.evaluation.has_value());
   EXPECT_LT(masked.evaluation->ate.rmse_m, unmasked.evaluation->ate.rmse_m);
+  EXPECT_TRUE(unmasked.filtered_png.empty());
   std::printf("with people: ATE RMSE %.4f m masked, %.4f m not\n", masked.evaluation->ate.rmse_m,
               unmasked.evaluation->ate.rmse_m);
 }
