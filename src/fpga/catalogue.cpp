@@ -5,7 +5,7 @@ namespace vkslam::fpga {
 const std::vector<Design>& catalogue() {
   static const std::vector<Design> all = [] {
     std::vector<Design> designs;
-    for (std::vector<Design> (*seed)() : {&kinectfusion_designs, &orb_designs}) {
+    for (std::vector<Design> (*seed)() : {&kinectfusion_designs, &orb_designs, &segnet_designs}) {
       for (Design& design : seed()) {
         designs.push_back(std::move(design));
       }

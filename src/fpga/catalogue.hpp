@@ -14,6 +14,12 @@ std::vector<Design> kinectfusion_designs();
 // The HiLo ORB seed (hilo-orb-pynq.txt): its three streaming IPs and the whole extraction on the
 // PYNQ-Z1.
 std::vector<Design> orb_designs();
+// The DS-SLAM seed (ds-slam-segnet-fpga.txt): SegNet's 26 convolutions in the seed's pipeline
+// modes and the whole network on the Arria 10 GX 1150.
+std::vector<Design> segnet_designs();
+// The seeds' times for the same networks on CPUs and GPUs: the DS-SLAM seed's CPU and P4000, the
+// dynamic-filtering seed's Jetson AGX Xavier (Table 7).
+const std::vector<PublishedTime>& published_times();
 
 const std::vector<Design>& catalogue();
 

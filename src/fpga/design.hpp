@@ -25,6 +25,17 @@ struct Design {
   std::string label() const;
 };
 
+// A time a seed publishes for the same work on another platform (a CPU, a GPU, an embedded GPU
+// board), shown beside the FPGA design and the measured time of the node it covers.
+struct PublishedTime {
+  std::string node;      // the graph node or network it covers: "segnet/network"
+  std::string platform;  // "NVIDIA Quadro P4000 GPU"
+  std::string setting;   // input size, precision, what differs from our run
+  double time_ms = 0;
+  std::string seed;
+  std::string reference;  // "Table 3"
+};
+
 // The model of the design on its board (one of boards()). Errors name the design.
 ModelResult model(const Design& design);
 

@@ -56,8 +56,10 @@ TEST(FpgaReport, SelectByBoardAndDesign) {
     EXPECT_EQ(design.name, "kfusion/integrate");
   }
   EXPECT_EQ(select_designs(all, "zedboard", "integrate").size(), 1u);
-  EXPECT_EQ(select_designs(all, "", "II=25").size(), 1u);          // variants match too
-  EXPECT_TRUE(select_designs(all, "arria10-gx1150", "").empty());  // a board with none yet
+  EXPECT_EQ(select_designs(all, "", "II=25").size(), 1u);  // variants match too
+  for (const Design& design : select_designs(all, "arria10-gx1150", "")) {
+    EXPECT_EQ(design.name.rfind("segnet/", 0), 0u) << design.name;
+  }
   EXPECT_THAT([&] { select_designs(all, "nope", ""); },
               testing::ThrowsMessage<Error>(testing::HasSubstr("unknown board 'nope'")));
   EXPECT_THAT([&] { select_designs(all, "", "nope"); },
