@@ -67,7 +67,8 @@ void conv_tile(int block, int oy, int ox0) {
         offset[p] = channel0 + (ok[p] ? iy * IW + ix : 0);
       }
       int w = ((block * KH + ky) * KW + kx) * ICG * OCT;
-      for (int ic = 0; ic < ICG; ++ic) {
+      // Not unrolled: lavapipe compiles a fully unrolled channel loop very slowly (minutes).
+      [[dont_unroll]] for (int ic = 0; ic < ICG; ++ic) {
         float x[PX];
         [[unroll]] for (int p = 0; p < PX; ++p) {
           const float v = input_values[offset[p]];
