@@ -27,6 +27,13 @@ find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# The CNN model importers: ONNX through the protobuf classes Debian's libonnx-dev ships (its
+# targets name protobuf::libprotobuf without finding it), TFLite through FlatBuffers with a schema
+# compiled by flatc.
+find_package(Protobuf REQUIRED)
+find_package(ONNX REQUIRED)
+find_package(FlatBuffers REQUIRED)
+find_program(FLATC_EXECUTABLE flatc REQUIRED)
 
 include(cmake/Shaders.cmake)
 

@@ -31,6 +31,18 @@ add_dependencies(vkslam_orb vkslam_shaders)
 vkslam_library(vkslam_cnn ${src}/pipelines/cnn
                vkslam_vk vkslam_fpga Eigen3::Eigen ${OpenCV_LIBS})
 add_dependencies(vkslam_cnn vkslam_shaders)
+# The TFLite importer reads models through classes flatc generates from our subset of the schema.
+set(tflite_schema ${src}/pipelines/cnn/tflite/schema.fbs)
+set(tflite_generated_dir ${CMAKE_CURRENT_BINARY_DIR}/generated/pipelines/cnn/tflite)
+add_custom_command(
+  OUTPUT ${tflite_generated_dir}/schema_generated.h
+  COMMAND ${FLATC_EXECUTABLE} --cpp --scoped-enums --gen-object-api -o ${tflite_generated_dir} ${tflite_schema}
+  DEPENDS ${tflite_schema}
+  COMMENT "flatc: TFLite schema subset")
+add_custom_target(vkslam_tflite_schema DEPENDS ${tflite_generated_dir}/schema_generated.h)
+add_dependencies(vkslam_cnn vkslam_tflite_schema)
+target_include_directories(vkslam_cnn PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(vkslam_cnn PUBLIC onnx_proto flatbuffers::flatbuffers)
 vkslam_library(vkslam_datasets ${src}/slam/datasets vkslam_eval Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_viz ${src}/slam/viz vkslam_eval vkslam_util Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_report ${src}/slam/report vkslam_eval vkslam_vk vkslam_fpga)
