@@ -23,7 +23,8 @@ struct Constant {
   std::vector<double> values;
   std::int64_t count() const {
     std::int64_t n = 1;
-    for (std::int64_t d : dims) n *= d;
+    for (std::int64_t d : dims)
+      n *= d;
     return n;
   }
 };
@@ -54,11 +55,13 @@ std::vector<double> decode_raw(const std::string& raw, std::int64_t count, bool&
 Constant read_tensor(const onnx::TensorProto& tensor) {
   Constant constant;
   for (std::int64_t d : tensor.dims()) {
-    if (d < 0) throw std::string("negative dimension");
+    if (d < 0)
+      throw std::string("negative dimension");
     constant.dims.push_back(d);
   }
   if (tensor.data_location() == onnx::TensorProto::EXTERNAL) {
-    throw std::string("tensor '" + tensor.name() + "' keeps its data in an external file (not supported)");
+    throw std::string("tensor '" + tensor.name() +
+                      "' keeps its data in an external file (not supported)");
   }
   const std::int64_t count = constant.count();
   const bool raw = tensor.has_raw_data();
@@ -74,27 +77,33 @@ Constant read_tensor(const onnx::TensorProto& tensor) {
       constant.values = raw ? decode_raw<float>(bytes, count, ok) : from_field(tensor.float_data());
       break;
     case onnx::TensorProto::DOUBLE:
-      constant.values = raw ? decode_raw<double>(bytes, count, ok) : from_field(tensor.double_data());
+      constant.values =
+          raw ? decode_raw<double>(bytes, count, ok) : from_field(tensor.double_data());
       break;
     case onnx::TensorProto::FLOAT16: {
       std::vector<double> bits =
           raw ? decode_raw<std::uint16_t>(bytes, count, ok) : from_field(tensor.int32_data());
-      for (double& b : bits) b = half_to_float(static_cast<std::uint16_t>(b));
+      for (double& b : bits)
+        b = half_to_float(static_cast<std::uint16_t>(b));
       constant.values = std::move(bits);
       break;
     }
     case onnx::TensorProto::INT64:
-      constant.values = raw ? decode_raw<std::int64_t>(bytes, count, ok) : from_field(tensor.int64_data());
+      constant.values =
+          raw ? decode_raw<std::int64_t>(bytes, count, ok) : from_field(tensor.int64_data());
       break;
     case onnx::TensorProto::INT32:
-      constant.values = raw ? decode_raw<std::int32_t>(bytes, count, ok) : from_field(tensor.int32_data());
+      constant.values =
+          raw ? decode_raw<std::int32_t>(bytes, count, ok) : from_field(tensor.int32_data());
       break;
     case onnx::TensorProto::INT8:
-      constant.values = raw ? decode_raw<std::int8_t>(bytes, count, ok) : from_field(tensor.int32_data());
+      constant.values =
+          raw ? decode_raw<std::int8_t>(bytes, count, ok) : from_field(tensor.int32_data());
       break;
     case onnx::TensorProto::UINT8:
     case onnx::TensorProto::BOOL:
-      constant.values = raw ? decode_raw<std::uint8_t>(bytes, count, ok) : from_field(tensor.int32_data());
+      constant.values =
+          raw ? decode_raw<std::uint8_t>(bytes, count, ok) : from_field(tensor.int32_data());
       break;
     default:
       throw std::string("tensor '" + tensor.name() + "' has an unsupported data type (" +
@@ -123,7 +132,8 @@ void same_padding(Axis& a, bool upper) {
 
 class OnnxImporter {
  public:
-  OnnxImporter(const onnx::ModelProto& model, std::string source) : model_(model), source_(std::move(source)) {}
+  OnnxImporter(const onnx::ModelProto& model, std::string source)
+      : model_(model), source_(std::move(source)) {}
 
   Network run();
 
@@ -132,7 +142,8 @@ class OnnxImporter {
     throw Error(source_ + ": node " + node_label() + " (" + node_->op_type() + "): " + message);
   }
   std::string node_label() const {
-    if (!node_->name().empty()) return "'" + node_->name() + "'";
+    if (!node_->name().empty())
+      return "'" + node_->name() + "'";
     return "#" + std::to_string(node_index_) +
            (node_->output_size() > 0 ? " (output '" + node_->output(0) + "')" : "");
   }
@@ -140,7 +151,8 @@ class OnnxImporter {
   // Attributes.
   const onnx::AttributeProto* attribute(const char* name) const {
     for (const auto& a : node_->attribute())
-      if (a.name() == name) return &a;
+      if (a.name() == name)
+        return &a;
     return nullptr;
   }
   std::int64_t attr_int(const char* name, std::int64_t fallback) const {
@@ -157,7 +169,8 @@ class OnnxImporter {
   }
   std::vector<std::int64_t> attr_ints(const char* name) const {
     const auto* a = attribute(name);
-    if (!a) return {};
+    if (!a)
+      return {};
     return {a->ints().begin(), a->ints().end()};
   }
 
@@ -165,23 +178,30 @@ class OnnxImporter {
   bool has_input(int i) const { return node_->input_size() > i && !node_->input(i).empty(); }
   bool is_constant(int i) const { return has_input(i) && constants_.count(node_->input(i)) > 0; }
   const Constant& constant_input(int i, const char* what) const {
-    if (!has_input(i)) fail_node(std::string("missing ") + what);
+    if (!has_input(i))
+      fail_node(std::string("missing ") + what);
     auto it = constants_.find(node_->input(i));
-    if (it == constants_.end()) fail_node(std::string(what) + " '" + node_->input(i) + "' is not a constant");
+    if (it == constants_.end())
+      fail_node(std::string(what) + " '" + node_->input(i) + "' is not a constant");
     return it->second;
   }
   Value value_input(int i) const {
-    if (!has_input(i)) fail_node("missing input " + std::to_string(i));
+    if (!has_input(i))
+      fail_node("missing input " + std::to_string(i));
     auto it = values_.find(node_->input(i));
-    if (it != values_.end()) return it->second;
+    if (it != values_.end())
+      return it->second;
     if (constants_.count(node_->input(i)))
-      fail_node("input '" + node_->input(i) + "' is a constant where a computed tensor is expected");
-    fail_node("input '" + node_->input(i) + "' is not produced by an earlier node nor a graph input");
+      fail_node("input '" + node_->input(i) +
+                "' is a constant where a computed tensor is expected");
+    fail_node("input '" + node_->input(i) +
+              "' is not produced by an earlier node nor a graph input");
   }
 
   // Network building.
   int constant_tensor(const std::string& name, const Constant& c, Shape shape) {
-    if (shape.elements() != c.count()) fail_node("constant '" + name + "' has the wrong size");
+    if (shape.elements() != c.count())
+      fail_node("constant '" + name + "' has the wrong size");
     Tensor t;
     t.name = name;
     t.shape = shape;
@@ -199,7 +219,8 @@ class OnnxImporter {
   }
   // Defines node output `i` as a new tensor and returns it.
   int define_output(int i, int rank = 4) {
-    if (node_->output_size() <= i || node_->output(i).empty()) fail_node("missing output " + std::to_string(i));
+    if (node_->output_size() <= i || node_->output(i).empty())
+      fail_node("missing output " + std::to_string(i));
     Tensor t;
     t.name = node_->output(i);
     const int index = network_.add_tensor(std::move(t));
@@ -207,9 +228,11 @@ class OnnxImporter {
     return index;
   }
   void alias_output(int i, Value value) {
-    if (node_->output_size() > i && !node_->output(i).empty()) values_[node_->output(i)] = value;
+    if (node_->output_size() > i && !node_->output(i).empty())
+      values_[node_->output(i)] = value;
   }
-  Layer& add_layer(OpType type, std::vector<int> inputs, std::vector<int> outputs, Layer layer = {}) {
+  Layer& add_layer(OpType type, std::vector<int> inputs, std::vector<int> outputs,
+                   Layer layer = {}) {
     layer.type = type;
     layer.name = node_->name().empty() ? node_->output(0) : node_->name();
     layer.inputs = std::move(inputs);
@@ -219,7 +242,8 @@ class OnnxImporter {
     return network_.layers.back();
   }
   bool output_unused(int i) const {
-    return node_->output_size() <= i || node_->output(i).empty() || consumers(node_->output(i)) == 0;
+    return node_->output_size() <= i || node_->output(i).empty() ||
+           consumers(node_->output(i)) == 0;
   }
   int consumers(const std::string& name) const {
     auto it = consumer_count_.find(name);
@@ -228,7 +252,8 @@ class OnnxImporter {
 
   // Shapes of the tensors built so far (the layers are in order, so the network so far is whole).
   Shape shape_of(int tensor) {
-    if (!network_.tensors[tensor].constant) infer_shapes(network_);
+    if (!network_.tensors[tensor].constant)
+      infer_shapes(network_);
     return network_.tensors[tensor].shape;
   }
 
@@ -265,14 +290,15 @@ class OnnxImporter {
   std::unordered_map<int, int> producer_;  // tensor -> index of the layer writing it
   std::set<int> pool_indices_;             // tensors written as MaxPool indices
   std::set<std::string> graph_outputs_;
-  std::set<std::string> argmax_only_;      // values read by ArgMax nodes only
+  std::set<std::string> argmax_only_;  // values read by ArgMax nodes only
   // HardSigmoid(x) with alpha 1/6, beta 1/2, waiting for the Mul(x, it) that makes a hard-swish.
   std::unordered_map<std::string, Value> pending_hard_sigmoid_;
 };
 
 Network OnnxImporter::run() {
   for (const auto& op : model_.opset_import())
-    if (op.domain().empty() || op.domain() == "ai.onnx") opset_ = op.version();
+    if (op.domain().empty() || op.domain() == "ai.onnx")
+      opset_ = op.version();
   if (!model_.has_graph() || model_.graph().node_size() == 0) {
     throw Error(source_ + ": not an ONNX model (no graph nodes)");
   }
@@ -288,7 +314,8 @@ Network OnnxImporter::run() {
   }
   for (const auto& node : graph.node())
     for (const auto& input : node.input())
-      if (!input.empty()) ++consumer_count_[input];
+      if (!input.empty())
+        ++consumer_count_[input];
   for (const auto& output : graph.output()) {
     ++consumer_count_[output.name()];
     graph_outputs_.insert(output.name());
@@ -299,73 +326,113 @@ Network OnnxImporter::run() {
       for (const auto& input : node.input()) {
         auto& r = readers[input];
         ++r.second;
-        if (node.op_type() == "ArgMax") ++r.first;
+        if (node.op_type() == "ArgMax")
+          ++r.first;
       }
     for (const auto& [name, r] : readers)
-      if (r.first == r.second && !graph_outputs_.count(name)) argmax_only_.insert(name);
+      if (r.first == r.second && !graph_outputs_.count(name))
+        argmax_only_.insert(name);
   }
 
   for (const auto& input : graph.input()) {
-    if (constants_.count(input.name())) continue;  // IR < 4 lists initializers as inputs too
+    if (constants_.count(input.name()))
+      continue;  // IR < 4 lists initializers as inputs too
     const std::string where = source_ + ": graph input '" + input.name() + "'";
-    if (!input.type().has_tensor_type()) throw Error(where + " is not a tensor");
+    if (!input.type().has_tensor_type())
+      throw Error(where + " is not a tensor");
     const auto& tensor_type = input.type().tensor_type();
-    if (tensor_type.elem_type() != onnx::TensorProto::FLOAT) throw Error(where + " is not float32");
+    if (tensor_type.elem_type() != onnx::TensorProto::FLOAT)
+      throw Error(where + " is not float32");
     std::vector<std::int64_t> dims;
-    for (const auto& d : tensor_type.shape().dim()) dims.push_back(d.has_dim_value() ? d.dim_value() : -1);
-    if (!dims.empty() && dims[0] < 0) dims[0] = 1;  // a symbolic batch runs as one image
+    for (const auto& d : tensor_type.shape().dim())
+      dims.push_back(d.has_dim_value() ? d.dim_value() : -1);
+    if (!dims.empty() && dims[0] < 0)
+      dims[0] = 1;  // a symbolic batch runs as one image
     if (dims.size() != 4 && dims.size() != 2) {
       throw Error(where + " has rank " + std::to_string(dims.size()) + " (expected NCHW or NC)");
     }
     for (std::int64_t d : dims)
-      if (d <= 0) throw Error(where + " has no fixed shape");
-    if (dims[0] != 1) throw Error(where + " has batch " + std::to_string(dims[0]) + " (only 1 is supported)");
+      if (d <= 0)
+        throw Error(where + " has no fixed shape");
+    if (dims[0] != 1)
+      throw Error(where + " has batch " + std::to_string(dims[0]) + " (only 1 is supported)");
     Tensor t;
     t.name = input.name();
-    t.shape = dims.size() == 4 ? Shape{1, int(dims[1]), int(dims[2]), int(dims[3])} : Shape{1, int(dims[1]), 1, 1};
+    t.shape = dims.size() == 4 ? Shape{1, int(dims[1]), int(dims[2]), int(dims[3])}
+                               : Shape{1, int(dims[1]), 1, 1};
     const int index = network_.add_tensor(std::move(t));
     network_.inputs.push_back(index);
     values_[input.name()] = Value{index, int(dims.size())};
   }
-  if (network_.inputs.empty()) throw Error(source_ + ": the graph has no inputs");
+  if (network_.inputs.empty())
+    throw Error(source_ + ": the graph has no inputs");
 
   for (int i = 0; i < graph.node_size(); ++i) {
     node_ = &graph.node(i);
     node_index_ = i;
     const std::string& op = node_->op_type();
     if (!node_->domain().empty() && node_->domain() != "ai.onnx") {
-      throw Error(source_ + ": node " + node_label() + ": unsupported operator '" + node_->domain() + "." + op + "'");
+      throw Error(source_ + ": node " + node_label() + ": unsupported operator '" +
+                  node_->domain() + "." + op + "'");
     }
-    if (op == "Conv") convolution(false);
-    else if (op == "ConvTranspose") convolution(true);
-    else if (op == "BatchNormalization") batch_norm();
-    else if (op == "Relu") activation(Activation::Relu);
-    else if (op == "Sigmoid") activation(Activation::Sigmoid);
-    else if (op == "HardSwish") activation(Activation::HardSwish);
-    else if (op == "Clip") clip();
-    else if (op == "HardSigmoid") hard_sigmoid();
-    else if (op == "MaxPool") pool(OpType::MaxPool);
-    else if (op == "AveragePool") pool(OpType::AveragePool);
-    else if (op == "MaxUnpool") max_unpool();
-    else if (op == "GlobalAveragePool") global_average_pool(false);
-    else if (op == "ReduceMean") global_average_pool(true);
-    else if (op == "Resize") resize(false);
-    else if (op == "Upsample") resize(true);
-    else if (op == "Concat") concat();
-    else if (op == "Add") elementwise(OpType::Add, false);
-    else if (op == "Sub") elementwise(OpType::Add, true);
-    else if (op == "Mul") elementwise(OpType::Mul, false);
-    else if (op == "Div") elementwise(OpType::Mul, true);
-    else if (op == "Gemm") fully_connected(true);
-    else if (op == "MatMul") fully_connected(false);
-    else if (op == "Flatten" || op == "Reshape" || op == "Squeeze" || op == "Unsqueeze") reshape_like();
-    else if (op == "ArgMax") argmax();
-    else if (op == "Constant") constant_node();
-    else if (op == "Identity") alias_output(0, value_input(0));
-    else if (op == "Dropout") {
-      if (!output_unused(1)) fail_node("the dropout mask is used (only inference is supported)");
+    if (op == "Conv")
+      convolution(false);
+    else if (op == "ConvTranspose")
+      convolution(true);
+    else if (op == "BatchNormalization")
+      batch_norm();
+    else if (op == "Relu")
+      activation(Activation::Relu);
+    else if (op == "Sigmoid")
+      activation(Activation::Sigmoid);
+    else if (op == "HardSwish")
+      activation(Activation::HardSwish);
+    else if (op == "Clip")
+      clip();
+    else if (op == "HardSigmoid")
+      hard_sigmoid();
+    else if (op == "MaxPool")
+      pool(OpType::MaxPool);
+    else if (op == "AveragePool")
+      pool(OpType::AveragePool);
+    else if (op == "MaxUnpool")
+      max_unpool();
+    else if (op == "GlobalAveragePool")
+      global_average_pool(false);
+    else if (op == "ReduceMean")
+      global_average_pool(true);
+    else if (op == "Resize")
+      resize(false);
+    else if (op == "Upsample")
+      resize(true);
+    else if (op == "Concat")
+      concat();
+    else if (op == "Add")
+      elementwise(OpType::Add, false);
+    else if (op == "Sub")
+      elementwise(OpType::Add, true);
+    else if (op == "Mul")
+      elementwise(OpType::Mul, false);
+    else if (op == "Div")
+      elementwise(OpType::Mul, true);
+    else if (op == "Gemm")
+      fully_connected(true);
+    else if (op == "MatMul")
+      fully_connected(false);
+    else if (op == "Flatten" || op == "Reshape" || op == "Squeeze" || op == "Unsqueeze")
+      reshape_like();
+    else if (op == "ArgMax")
+      argmax();
+    else if (op == "Constant")
+      constant_node();
+    else if (op == "Identity")
       alias_output(0, value_input(0));
-    } else if (op == "Softmax" && node_->output_size() == 1 && argmax_only_.count(node_->output(0))) {
+    else if (op == "Dropout") {
+      if (!output_unused(1))
+        fail_node("the dropout mask is used (only inference is supported)");
+      alias_output(0, value_input(0));
+    } else if (op == "Softmax" && node_->output_size() == 1 &&
+               argmax_only_.count(node_->output(0))) {
       // argmax of the logits equals argmax of their softmax: the seed drops the softmax too
       const std::int64_t axis = attr_int("axis", opset_ >= 13 ? -1 : 1);
       const Value x = value_input(0);
@@ -378,7 +445,8 @@ Network OnnxImporter::run() {
   }
   if (!pending_hard_sigmoid_.empty()) {
     throw Error(source_ + ": HardSigmoid output '" + pending_hard_sigmoid_.begin()->first +
-                "' is used other than as x * HardSigmoid(x) (hard-swish); unsupported operator 'HardSigmoid'");
+                "' is used other than as x * HardSigmoid(x) (hard-swish); unsupported operator "
+                "'HardSigmoid'");
   }
 
   for (const auto& output : graph.output()) {
@@ -389,30 +457,37 @@ Network OnnxImporter::run() {
     network_.outputs.push_back(it->second.tensor);
   }
   infer_shapes(network_);
-  network_.name = !graph.name().empty() ? graph.name() : std::filesystem::path(source_).stem().string();
+  network_.name =
+      !graph.name().empty() ? graph.name() : std::filesystem::path(source_).stem().string();
   return std::move(network_);
 }
 
 // Kernel, stride, dilation and padding from a node's attributes (forward windows: conv, pooling).
-void OnnxImporter::window_attributes(Layer& layer, const std::vector<std::int64_t>& kernel, Shape input,
-                                     bool forward) {
+void OnnxImporter::window_attributes(Layer& layer, const std::vector<std::int64_t>& kernel,
+                                     Shape input, bool forward) {
   auto pair = [&](const char* name, int fallback) {
     std::vector<std::int64_t> v = attr_ints(name);
-    if (v.empty()) return std::array<int, 2>{fallback, fallback};
-    if (v.size() != 2) fail_node(std::string("'") + name + "' must have 2 values (only 2-D windows are supported)");
+    if (v.empty())
+      return std::array<int, 2>{fallback, fallback};
+    if (v.size() != 2)
+      fail_node(std::string("'") + name + "' must have 2 values (only 2-D windows are supported)");
     return std::array<int, 2>{int(v[0]), int(v[1])};
   };
-  if (kernel.size() != 2) fail_node("only 2-D windows are supported");
+  if (kernel.size() != 2)
+    fail_node("only 2-D windows are supported");
   const auto strides = pair("strides", 1);
   const auto dilations = pair("dilations", 1);
   std::vector<std::int64_t> pads = attr_ints("pads");
-  if (pads.empty()) pads.assign(4, 0);
-  if (pads.size() != 4) fail_node("'pads' must have 4 values");
+  if (pads.empty())
+    pads.assign(4, 0);
+  if (pads.size() != 4)
+    fail_node("'pads' must have 4 values");
   Axis y{input.h, int(kernel[0]), strides[0], dilations[0], int(pads[0]), int(pads[2])};
   Axis x{input.w, int(kernel[1]), strides[1], dilations[1], int(pads[1]), int(pads[3])};
   const std::string auto_pad = attr_string("auto_pad", "NOTSET");
   if (auto_pad == "SAME_UPPER" || auto_pad == "SAME_LOWER") {
-    if (!forward) fail_node("auto_pad " + auto_pad + " is handled by the caller");
+    if (!forward)
+      fail_node("auto_pad " + auto_pad + " is handled by the caller");
     same_padding(y, auto_pad == "SAME_UPPER");
     same_padding(x, auto_pad == "SAME_UPPER");
   } else if (auto_pad == "VALID") {
@@ -437,22 +512,30 @@ void OnnxImporter::window_attributes(Layer& layer, const std::vector<std::int64_
 
 void OnnxImporter::convolution(bool transposed) {
   const Value x = value_input(0);
-  if (x.rank != 4) fail_node("only 2-D convolutions of NCHW tensors are supported");
+  if (x.rank != 4)
+    fail_node("only 2-D convolutions of NCHW tensors are supported");
   const Constant& w = constant_input(1, "weight");
-  if (w.dims.size() != 4) fail_node("only 2-D convolutions are supported (weight of rank " + std::to_string(w.dims.size()) + ")");
+  if (w.dims.size() != 4)
+    fail_node("only 2-D convolutions are supported (weight of rank " +
+              std::to_string(w.dims.size()) + ")");
   const int groups = int(attr_int("group", 1));
-  if (groups < 1) fail_node("group must be positive");
+  if (groups < 1)
+    fail_node("group must be positive");
   std::vector<std::int64_t> kernel = attr_ints("kernel_shape");
-  if (kernel.empty()) kernel = {w.dims[2], w.dims[3]};
+  if (kernel.empty())
+    kernel = {w.dims[2], w.dims[3]};
   if (kernel.size() != 2 || kernel[0] != w.dims[2] || kernel[1] != w.dims[3])
     fail_node("kernel_shape disagrees with the weight's shape");
   const int out_channels = transposed ? int(w.dims[1]) * groups : int(w.dims[0]);
 
   std::vector<int> inputs{x.tensor, constant_tensor(node_->input(1), w,
-                                                    Shape{int(w.dims[0]), int(w.dims[1]), int(w.dims[2]), int(w.dims[3])})};
+                                                    Shape{int(w.dims[0]), int(w.dims[1]),
+                                                          int(w.dims[2]), int(w.dims[3])})};
   if (has_input(2)) {
     const Constant& b = constant_input(2, "bias");
-    if (b.count() != out_channels) fail_node("bias has " + std::to_string(b.count()) + " values for " + std::to_string(out_channels) + " output channels");
+    if (b.count() != out_channels)
+      fail_node("bias has " + std::to_string(b.count()) + " values for " +
+                std::to_string(out_channels) + " output channels");
     inputs.push_back(constant_tensor(node_->input(2), b, Shape{1, out_channels, 1, 1}));
   }
   const int y = define_output(0);
@@ -469,12 +552,16 @@ void OnnxImporter::convolution(bool transposed) {
     {
       // ConvTranspose's auto_pad means something else than a forward window's.
       std::vector<std::int64_t> pads = attr_ints("pads");
-      if (pads.empty()) pads.assign(4, 0);
-      if (pads.size() != 4) fail_node("'pads' must have 4 values");
+      if (pads.empty())
+        pads.assign(4, 0);
+      if (pads.size() != 4)
+        fail_node("'pads' must have 4 values");
       auto pair = [&](const char* name) {
         std::vector<std::int64_t> v = attr_ints(name);
-        if (v.empty()) v = {name[0] == 'o' ? 0 : 1, name[0] == 'o' ? 0 : 1};
-        if (v.size() != 2) fail_node(std::string("'") + name + "' must have 2 values");
+        if (v.empty())
+          v = {name[0] == 'o' ? 0 : 1, name[0] == 'o' ? 0 : 1};
+        if (v.size() != 2)
+          fail_node(std::string("'") + name + "' must have 2 values");
         return v;
       };
       const auto strides = pair("strides");
@@ -494,36 +581,49 @@ void OnnxImporter::convolution(bool transposed) {
       layer.pad_right = int(pads[3]);
       if (!output_shape.empty() || same) {
         const Shape in = shape_of(x.tensor);
-        if (output_shape.size() == 4) output_shape = {output_shape[2], output_shape[3]};
-        if (output_shape.empty()) output_shape = {std::int64_t{in.h} * layer.stride_h, std::int64_t{in.w} * layer.stride_w};
-        if (output_shape.size() != 2) fail_node("output_shape must have 2 (or 4) values");
-        auto solve = [&](int in_size, int k, int s, int d, int op, std::int64_t out, int& begin, int& end) {
-          const std::int64_t total = std::int64_t{s} * (in_size - 1) + op + (std::int64_t{k} - 1) * d + 1 - out;
-          if (total < 0) fail_node("output_shape is larger than the transposed convolution can produce");
+        if (output_shape.size() == 4)
+          output_shape = {output_shape[2], output_shape[3]};
+        if (output_shape.empty())
+          output_shape = {std::int64_t{in.h} * layer.stride_h, std::int64_t{in.w} * layer.stride_w};
+        if (output_shape.size() != 2)
+          fail_node("output_shape must have 2 (or 4) values");
+        auto solve = [&](int in_size, int k, int s, int d, int op, std::int64_t out, int& begin,
+                         int& end) {
+          const std::int64_t total =
+              std::int64_t{s} * (in_size - 1) + op + (std::int64_t{k} - 1) * d + 1 - out;
+          if (total < 0)
+            fail_node("output_shape is larger than the transposed convolution can produce");
           const bool upper = auto_pad == "SAME_UPPER";
           begin = int(upper ? total / 2 : total - total / 2);
           end = int(total) - begin;
         };
-        solve(in.h, layer.kernel_h, layer.stride_h, layer.dilation_h, layer.output_padding_h, output_shape[0], layer.pad_top, layer.pad_bottom);
-        solve(in.w, layer.kernel_w, layer.stride_w, layer.dilation_w, layer.output_padding_w, output_shape[1], layer.pad_left, layer.pad_right);
+        solve(in.h, layer.kernel_h, layer.stride_h, layer.dilation_h, layer.output_padding_h,
+              output_shape[0], layer.pad_top, layer.pad_bottom);
+        solve(in.w, layer.kernel_w, layer.stride_w, layer.dilation_w, layer.output_padding_w,
+              output_shape[1], layer.pad_left, layer.pad_right);
       }
     }
   }
-  add_layer(transposed ? OpType::ConvTranspose : OpType::Conv, std::move(inputs), {y}, std::move(layer));
+  add_layer(transposed ? OpType::ConvTranspose : OpType::Conv, std::move(inputs), {y},
+            std::move(layer));
 }
 
 void OnnxImporter::batch_norm() {
   const Value x = value_input(0);
-  if (attr_int("training_mode", 0) != 0) fail_node("training mode is not supported");
+  if (attr_int("training_mode", 0) != 0)
+    fail_node("training mode is not supported");
   for (int i = 1; i < node_->output_size(); ++i)
-    if (!output_unused(i)) fail_node("running statistics outputs are used (only inference is supported)");
+    if (!output_unused(i))
+      fail_node("running statistics outputs are used (only inference is supported)");
   const char* names[] = {"scale", "bias", "mean", "variance"};
   std::vector<int> inputs{x.tensor};
   std::int64_t channels = -1;
   for (int i = 1; i <= 4; ++i) {
     const Constant& c = constant_input(i, names[i - 1]);
-    if (channels < 0) channels = c.count();
-    if (c.count() != channels) fail_node(std::string(names[i - 1]) + " has a different length than scale");
+    if (channels < 0)
+      channels = c.count();
+    if (c.count() != channels)
+      fail_node(std::string(names[i - 1]) + " has a different length than scale");
     inputs.push_back(constant_tensor(node_->input(i), c, Shape{1, int(channels), 1, 1}));
   }
   const int y = define_output(0, x.rank);
@@ -533,14 +633,18 @@ void OnnxImporter::batch_norm() {
 
 // Fuses the activation this node computes from `input` into the layer that writes `input`, when
 // `readers` (the nodes that make up the activation) are all that read it.
-bool OnnxImporter::try_fuse_activation(const std::string& input, int readers, Activation activation) {
+bool OnnxImporter::try_fuse_activation(const std::string& input, int readers,
+                                       Activation activation) {
   const int input_tensor = values_.at(input).tensor;
   auto it = producer_.find(input_tensor);
-  if (it == producer_.end() || consumers(input) != readers || graph_outputs_.count(input)) return false;
+  if (it == producer_.end() || consumers(input) != readers || graph_outputs_.count(input))
+    return false;
   Layer& layer = network_.layers[it->second];
   static const std::set<OpType> fusable{OpType::Conv, OpType::ConvTranspose, OpType::FullyConnected,
-                                        OpType::Add, OpType::Mul, OpType::BatchNorm};
-  if (!fusable.count(layer.type) || layer.activation != Activation::None || layer.outputs.size() != 1) return false;
+                                        OpType::Add,  OpType::Mul,           OpType::BatchNorm};
+  if (!fusable.count(layer.type) || layer.activation != Activation::None ||
+      layer.outputs.size() != 1)
+    return false;
   layer.activation = activation;
   network_.tensors[input_tensor].name = node_->output(0);
   alias_output(0, values_.at(input));
@@ -549,42 +653,50 @@ bool OnnxImporter::try_fuse_activation(const std::string& input, int readers, Ac
 
 void OnnxImporter::activation(Activation activation) {
   const Value x = value_input(0);
-  if (try_fuse_activation(node_->input(0), 1, activation)) return;
+  if (try_fuse_activation(node_->input(0), 1, activation))
+    return;
   const int y = define_output(0, x.rank);
   add_layer(OpType::Activation, {x.tensor}, {y}).activation = activation;
 }
 
 void OnnxImporter::clip() {
-  double low = -std::numeric_limits<double>::infinity(), high = std::numeric_limits<double>::infinity();
+  double low = -std::numeric_limits<double>::infinity(),
+         high = std::numeric_limits<double>::infinity();
   if (opset_ < 11) {
     low = attr_float("min", -std::numeric_limits<float>::max());
     high = attr_float("max", std::numeric_limits<float>::max());
   } else {
-    if (has_input(1)) low = constant_input(1, "min").values.at(0);
-    if (has_input(2)) high = constant_input(2, "max").values.at(0);
+    if (has_input(1))
+      low = constant_input(1, "min").values.at(0);
+    if (has_input(2))
+      high = constant_input(2, "max").values.at(0);
   }
   if (low == 0.0 && high == 6.0) {
     activation(Activation::Relu6);
   } else if (low == 0.0 && high >= std::numeric_limits<float>::max()) {
     activation(Activation::Relu);
   } else {
-    fail_node("Clip(" + std::to_string(low) + ", " + std::to_string(high) + ") is neither ReLU nor ReLU6");
+    fail_node("Clip(" + std::to_string(low) + ", " + std::to_string(high) +
+              ") is neither ReLU nor ReLU6");
   }
 }
 
 void OnnxImporter::hard_sigmoid() {
   const float alpha = attr_float("alpha", 0.2f), beta = attr_float("beta", 0.5f);
   if (std::abs(alpha - 1.0f / 6.0f) > 1e-6f || std::abs(beta - 0.5f) > 1e-6f) {
-    throw Error(source_ + ": node " + node_label() + ": unsupported operator 'HardSigmoid' (alpha " +
-                std::to_string(alpha) + ", beta " + std::to_string(beta) + ": not part of a hard-swish)");
+    throw Error(source_ + ": node " + node_label() +
+                ": unsupported operator 'HardSigmoid' (alpha " + std::to_string(alpha) + ", beta " +
+                std::to_string(beta) + ": not part of a hard-swish)");
   }
   pending_hard_sigmoid_[node_->output(0)] = value_input(0);
 }
 
 void OnnxImporter::pool(OpType type) {
   const Value x = value_input(0);
-  if (x.rank != 4) fail_node("only 2-D pooling of NCHW tensors is supported");
-  if (attr_int("storage_order", 0) != 0) fail_node("column-major indices (storage_order 1) are not supported");
+  if (x.rank != 4)
+    fail_node("only 2-D pooling of NCHW tensors is supported");
+  if (attr_int("storage_order", 0) != 0)
+    fail_node("column-major indices (storage_order 1) are not supported");
   std::vector<std::int64_t> kernel = attr_ints("kernel_shape");
   const bool ceil_mode = attr_int("ceil_mode", 0) != 0;
   const std::string auto_pad = attr_string("auto_pad", "NOTSET");
@@ -594,7 +706,8 @@ void OnnxImporter::pool(OpType type) {
   window_attributes(layer, kernel, in, true);
   if (type == OpType::AveragePool) {
     layer.count_include_pad = attr_int("count_include_pad", 0) != 0;
-    if (layer.dilation_h != 1 || layer.dilation_w != 1) fail_node("dilated average pooling is not supported");
+    if (layer.dilation_h != 1 || layer.dilation_w != 1)
+      fail_node("dilated average pooling is not supported");
   }
   if (ceil_mode) {
     // Rounding the output size up is the same as padding the bottom and right just enough for the
@@ -602,11 +715,14 @@ void OnnxImporter::pool(OpType type) {
     auto extra = [&](int size, int k, int s, int d, int begin, int end) {
       const int span = size + begin + end - (k - 1) * d - 1;
       int out = (span + s - 1) / s + 1;
-      if ((out - 1) * s >= size + begin) --out;
+      if ((out - 1) * s >= size + begin)
+        --out;
       return std::max((out - 1) * s + (k - 1) * d + 1 - (size + begin + end), 0);
     };
-    const int extra_h = extra(in.h, layer.kernel_h, layer.stride_h, layer.dilation_h, layer.pad_top, layer.pad_bottom);
-    const int extra_w = extra(in.w, layer.kernel_w, layer.stride_w, layer.dilation_w, layer.pad_left, layer.pad_right);
+    const int extra_h = extra(in.h, layer.kernel_h, layer.stride_h, layer.dilation_h, layer.pad_top,
+                              layer.pad_bottom);
+    const int extra_w = extra(in.w, layer.kernel_w, layer.stride_w, layer.dilation_w,
+                              layer.pad_left, layer.pad_right);
     if ((extra_h || extra_w) && type == OpType::AveragePool && layer.count_include_pad)
       fail_node("ceil_mode with count_include_pad is not supported");
     layer.pad_bottom += extra_h;
@@ -623,7 +739,8 @@ void OnnxImporter::pool(OpType type) {
 void OnnxImporter::max_unpool() {
   const Value x = value_input(0);
   const Value indices = value_input(1);
-  if (!pool_indices_.count(indices.tensor)) fail_node("the indices must come from a MaxPool of this model");
+  if (!pool_indices_.count(indices.tensor))
+    fail_node("the indices must come from a MaxPool of this model");
   std::vector<std::int64_t> kernel = attr_ints("kernel_shape");
   Layer layer;
   window_attributes(layer, kernel, Shape{}, true);
@@ -631,8 +748,10 @@ void OnnxImporter::max_unpool() {
   Shape out = in;
   if (has_input(2)) {
     const Constant& shape = constant_input(2, "output_shape");
-    if (shape.count() != 4) fail_node("output_shape must have 4 values");
-    out = Shape{int(shape.values[0]), int(shape.values[1]), int(shape.values[2]), int(shape.values[3])};
+    if (shape.count() != 4)
+      fail_node("output_shape must have 4 values");
+    out = Shape{int(shape.values[0]), int(shape.values[1]), int(shape.values[2]),
+                int(shape.values[3])};
   } else {
     out.h = (in.h - 1) * layer.stride_h + layer.kernel_h - layer.pad_top - layer.pad_bottom;
     out.w = (in.w - 1) * layer.stride_w + layer.kernel_w - layer.pad_left - layer.pad_right;
@@ -644,18 +763,23 @@ void OnnxImporter::max_unpool() {
 
 void OnnxImporter::global_average_pool(bool reduce_mean) {
   const Value x = value_input(0);
-  if (x.rank != 4) fail_node("the input must be NCHW");
+  if (x.rank != 4)
+    fail_node("the input must be NCHW");
   int rank = 4;
   if (reduce_mean) {
     std::vector<std::int64_t> axes = attr_ints("axes");
     if (axes.empty() && has_input(1)) {
-      for (double a : constant_input(1, "axes").values) axes.push_back(std::int64_t(a));
+      for (double a : constant_input(1, "axes").values)
+        axes.push_back(std::int64_t(a));
     }
     for (auto& a : axes)
-      if (a < 0) a += 4;
+      if (a < 0)
+        a += 4;
     std::sort(axes.begin(), axes.end());
-    if (axes != std::vector<std::int64_t>{2, 3}) fail_node("only a mean over H and W (axes 2, 3) is supported");
-    if (attr_int("keepdims", 1) == 0) rank = 2;
+    if (axes != std::vector<std::int64_t>{2, 3})
+      fail_node("only a mean over H and W (axes 2, 3) is supported");
+    if (attr_int("keepdims", 1) == 0)
+      rank = 2;
   }
   const int y = define_output(0, rank);
   add_layer(OpType::GlobalAveragePool, {x.tensor}, {y});
@@ -663,29 +787,35 @@ void OnnxImporter::global_average_pool(bool reduce_mean) {
 
 void OnnxImporter::resize(bool upsample) {
   const Value x = value_input(0);
-  if (x.rank != 4) fail_node("the input must be NCHW");
+  if (x.rank != 4)
+    fail_node("the input must be NCHW");
   std::string mode = attr_string("mode", "nearest");
   std::string coordinates = "asymmetric";  // Upsample and Resize-10
   std::string nearest_mode = "floor";
   if (!upsample && opset_ >= 11) {
     coordinates = attr_string("coordinate_transformation_mode", "half_pixel");
     nearest_mode = attr_string("nearest_mode", "round_prefer_floor");
-    if (attr_int("antialias", 0) != 0) fail_node("antialiasing is not supported");
+    if (attr_int("antialias", 0) != 0)
+      fail_node("antialiasing is not supported");
   }
   const Shape in = shape_of(x.tensor);
   std::vector<double> scales;
   std::optional<std::pair<int, int>> sizes;
   if (upsample && opset_ < 9) {
-    for (float s : attribute("scales") ? attribute("scales")->floats() : decltype(attribute("scales")->floats()){})
+    for (float s : attribute("scales") ? attribute("scales")->floats()
+                                       : decltype(attribute("scales")->floats()){})
       scales.push_back(s);
   } else if (upsample || opset_ < 11) {
     scales = constant_input(1, "scales").values;
   } else {
-    if (is_constant(2) && constant_input(2, "scales").count() > 0) scales = constant_input(2, "scales").values;
+    if (is_constant(2) && constant_input(2, "scales").count() > 0)
+      scales = constant_input(2, "scales").values;
     if (has_input(3)) {
       const Constant& s = constant_input(3, "sizes");
-      if (s.count() != 4) fail_node("sizes must have 4 values");
-      if (s.values[0] != 1 || s.values[1] != in.c) fail_node("only H and W may be resized");
+      if (s.count() != 4)
+        fail_node("sizes must have 4 values");
+      if (s.values[0] != 1 || s.values[1] != in.c)
+        fail_node("only H and W may be resized");
       sizes = std::pair<int, int>{int(s.values[2]), int(s.values[3])};
     }
   }
@@ -694,39 +824,49 @@ void OnnxImporter::resize(bool upsample) {
     out_h = sizes->first;
     out_w = sizes->second;
   } else {
-    if (scales.size() != 4) fail_node("scales must have 4 values");
-    if (scales[0] != 1 || scales[1] != 1) fail_node("only H and W may be resized");
+    if (scales.size() != 4)
+      fail_node("scales must have 4 values");
+    if (scales[0] != 1 || scales[1] != 1)
+      fail_node("only H and W may be resized");
     out_h = int(std::floor(in.h * scales[2]));
     out_w = int(std::floor(in.w * scales[3]));
     if (out_h != in.h * scales[2] || out_w != in.w * scales[3])
       fail_node("scales that do not give a whole output size are not supported");
   }
-  if (out_h < 1 || out_w < 1) fail_node("the output would be empty");
+  if (out_h < 1 || out_w < 1)
+    fail_node("the output would be empty");
   Layer layer;
   if (mode == "nearest") {
-    // The runtime's nearest is floor(x * in / out). Other rounding rules agree with it only for
-    // whole-number upscaling with half-pixel centres.
+    // The runtime's nearest (see reference.hpp): Asymmetric floor(x * in / out), HalfPixel
+    // floor((x + 0.5) * in / out), AlignCorners floor(x * (in - 1) / (out - 1) + 0.5). ONNX's
+    // half-pixel rounding picks the same pixels as Asymmetric when the output is a whole multiple.
     layer.resize_mode = ResizeMode::Nearest;
-    layer.resize_coordinates = ResizeCoordinates::Asymmetric;
     const bool whole = out_h % in.h == 0 && out_w % in.w == 0;
-    const bool floor_asymmetric = coordinates == "asymmetric" && nearest_mode == "floor";
-    const bool half_pixel_whole = (coordinates == "half_pixel" || coordinates == "pytorch_half_pixel" ||
-                                   coordinates == "tf_half_pixel_for_nn") &&
-                                  whole && (nearest_mode != "floor" && nearest_mode != "ceil");
-    const bool tf_half_pixel_whole = coordinates == "tf_half_pixel_for_nn" && whole && nearest_mode == "floor";
-    if (!(floor_asymmetric || half_pixel_whole || tf_half_pixel_whole))
-      fail_node("nearest resize with coordinate_transformation_mode '" + coordinates + "' and nearest_mode '" +
-                nearest_mode + "' is not supported");
+    const bool rounds = nearest_mode == "round_prefer_floor" || nearest_mode == "round_prefer_ceil";
+    if (coordinates == "asymmetric" && nearest_mode == "floor")
+      layer.resize_coordinates = ResizeCoordinates::Asymmetric;
+    else if ((coordinates == "half_pixel" || coordinates == "pytorch_half_pixel") && rounds &&
+             whole)
+      layer.resize_coordinates = ResizeCoordinates::Asymmetric;
+    else if (coordinates == "tf_half_pixel_for_nn" && nearest_mode == "floor")
+      layer.resize_coordinates = ResizeCoordinates::HalfPixel;
+    else if (coordinates == "align_corners" && nearest_mode == "round_prefer_ceil")
+      layer.resize_coordinates = ResizeCoordinates::AlignCorners;
+    else
+      fail_node("nearest resize with coordinate_transformation_mode '" + coordinates +
+                "' and nearest_mode '" + nearest_mode + "' is not supported");
   } else if (mode == "linear" || mode == "bilinear") {
     layer.resize_mode = ResizeMode::Bilinear;
-    if (coordinates == "half_pixel" || (coordinates == "pytorch_half_pixel" && out_h > 1 && out_w > 1))
+    if (coordinates == "half_pixel" ||
+        (coordinates == "pytorch_half_pixel" && out_h > 1 && out_w > 1))
       layer.resize_coordinates = ResizeCoordinates::HalfPixel;
     else if (coordinates == "align_corners")
       layer.resize_coordinates = ResizeCoordinates::AlignCorners;
     else if (coordinates == "asymmetric")
       layer.resize_coordinates = ResizeCoordinates::Asymmetric;
     else
-      fail_node("linear resize with coordinate_transformation_mode '" + coordinates + "' is not supported");
+      fail_node("linear resize with coordinate_transformation_mode '" + coordinates +
+                "' is not supported");
   } else {
     fail_node("resize mode '" + mode + "' is not supported (nearest and linear are)");
   }
@@ -740,13 +880,16 @@ void OnnxImporter::concat() {
   int rank = -1;
   for (int i = 0; i < node_->input_size(); ++i) {
     const Value v = value_input(i);
-    if (rank >= 0 && v.rank != rank) fail_node("inputs of different ranks");
+    if (rank >= 0 && v.rank != rank)
+      fail_node("inputs of different ranks");
     rank = v.rank;
     inputs.push_back(v.tensor);
   }
   std::int64_t axis = attr_int("axis", 1);
-  if (axis < 0) axis += rank;
-  if (axis != 1) fail_node("only concatenation along channels (axis 1) is supported");
+  if (axis < 0)
+    axis += rank;
+  if (axis != 1)
+    fail_node("only concatenation along channels (axis 1) is supported");
   const int y = define_output(0, rank);
   add_layer(OpType::Concat, std::move(inputs), {y});
 }
@@ -761,20 +904,25 @@ void OnnxImporter::elementwise(OpType type, bool negate_or_invert) {
         continue;
       const Value x = it->second;
       const bool sole_reader = consumers(node_->input(i)) == 1;
-      if (sole_reader) pending_hard_sigmoid_.erase(it);
-      if (sole_reader && try_fuse_activation(node_->input(1 - i), 2, Activation::HardSwish)) return;
+      if (sole_reader)
+        pending_hard_sigmoid_.erase(it);
+      if (sole_reader && try_fuse_activation(node_->input(1 - i), 2, Activation::HardSwish))
+        return;
       const int y = define_output(0, x.rank);
       add_layer(OpType::Activation, {x.tensor}, {y}).activation = Activation::HardSwish;
       return;
     }
   }
   int constant_side = is_constant(1) ? 1 : is_constant(0) ? 0 : -1;
-  if (negate_or_invert && constant_side == 0) fail_node("a constant first operand of Sub or Div is not supported");
+  if (negate_or_invert && constant_side == 0)
+    fail_node("a constant first operand of Sub or Div is not supported");
   if (constant_side < 0) {
-    if (negate_or_invert) fail_node("Sub and Div of two computed tensors are not supported");
+    if (negate_or_invert)
+      fail_node("Sub and Div of two computed tensors are not supported");
     Value a = value_input(0), b = value_input(1);
     const Shape sa = shape_of(a.tensor), sb = shape_of(b.tensor);
-    if (sa.elements() < sb.elements()) std::swap(a, b);
+    if (sa.elements() < sb.elements())
+      std::swap(a, b);
     const Shape big = shape_of(a.tensor), small = shape_of(b.tensor);
     if (!(small == big || (small.c == big.c && small.h == 1 && small.w == 1)))
       fail_node("operands of shapes that neither match nor broadcast over channels");
@@ -788,37 +936,45 @@ void OnnxImporter::elementwise(OpType type, bool negate_or_invert) {
   // The constant's shape, right-aligned with the value's ONNX shape, must be one value or one per
   // channel.
   std::vector<std::int64_t> dims = c.dims;
-  while (!dims.empty() && dims.front() == 1) dims.erase(dims.begin());
+  while (!dims.empty() && dims.front() == 1)
+    dims.erase(dims.begin());
   const int channel_axis_from_end = x.rank == 4 ? 3 : 1;  // dims counted from the right
   std::vector<float> per_channel(shape.c);
   if (c.count() == 1) {
     std::fill(per_channel.begin(), per_channel.end(), float(c.values[0]));
   } else {
     bool ok = c.count() == shape.c && static_cast<int>(dims.size()) <= channel_axis_from_end;
-    for (std::size_t i = 1; ok && i < dims.size(); ++i) ok = dims[i] == 1;
-    if (!ok) fail_node("a constant operand that is not one value or one per channel");
-    for (int i = 0; i < shape.c; ++i) per_channel[i] = float(c.values[i]);
+    for (std::size_t i = 1; ok && i < dims.size(); ++i)
+      ok = dims[i] == 1;
+    if (!ok)
+      fail_node("a constant operand that is not one value or one per channel");
+    for (int i = 0; i < shape.c; ++i)
+      per_channel[i] = float(c.values[i]);
   }
   if (negate_or_invert) {
     for (float& v : per_channel) {
-      if (type == OpType::Mul && v == 0.0f) fail_node("division by a zero constant");
+      if (type == OpType::Mul && v == 0.0f)
+        fail_node("division by a zero constant");
       v = type == OpType::Add ? -v : 1.0f / v;
     }
   }
   // A bias after a fully connected or convolution layer without one becomes its bias.
   auto it = producer_.find(x.tensor);
-  if (type == OpType::Add && it != producer_.end() && consumers(node_->input(1 - constant_side)) == 1 &&
+  if (type == OpType::Add && it != producer_.end() &&
+      consumers(node_->input(1 - constant_side)) == 1 &&
       !graph_outputs_.count(node_->input(1 - constant_side))) {
     Layer& layer = network_.layers[it->second];
-    if ((layer.type == OpType::FullyConnected || layer.type == OpType::Conv) && layer.inputs.size() == 2 &&
-        layer.activation == Activation::None) {
-      layer.inputs.push_back(constant_tensor(node_->input(constant_side), per_channel, Shape{1, shape.c, 1, 1}));
+    if ((layer.type == OpType::FullyConnected || layer.type == OpType::Conv) &&
+        layer.inputs.size() == 2 && layer.activation == Activation::None) {
+      layer.inputs.push_back(
+          constant_tensor(node_->input(constant_side), per_channel, Shape{1, shape.c, 1, 1}));
       network_.tensors[x.tensor].name = node_->output(0);
       alias_output(0, x);
       return;
     }
   }
-  const int k = constant_tensor(node_->input(constant_side), std::move(per_channel), Shape{1, shape.c, 1, 1});
+  const int k =
+      constant_tensor(node_->input(constant_side), std::move(per_channel), Shape{1, shape.c, 1, 1});
   const int y = define_output(0, x.rank);
   add_layer(type, {x.tensor, k}, {y});
 }
@@ -826,33 +982,41 @@ void OnnxImporter::elementwise(OpType type, bool negate_or_invert) {
 void OnnxImporter::fully_connected(bool gemm) {
   const Value a = value_input(0);
   const Shape in = shape_of(a.tensor);
-  if (a.rank != 2) fail_node("the input must be flattened (rank 2) first");
-  if (gemm && attr_int("transA", 0) != 0) fail_node("transA is not supported");
+  if (a.rank != 2)
+    fail_node("the input must be flattened (rank 2) first");
+  if (gemm && attr_int("transA", 0) != 0)
+    fail_node("transA is not supported");
   const Constant& b = constant_input(1, "weight");
-  if (b.dims.size() != 2) fail_node("the weight must be a matrix");
+  if (b.dims.size() != 2)
+    fail_node("the weight must be a matrix");
   const bool trans_b = gemm && attr_int("transB", 0) != 0;
   const int in_features = int(trans_b ? b.dims[1] : b.dims[0]);
   const int out_features = int(trans_b ? b.dims[0] : b.dims[1]);
-  if (in_features != in.c * in.h * in.w) fail_node("the weight's input size disagrees with the input");
+  if (in_features != in.c * in.h * in.w)
+    fail_node("the weight's input size disagrees with the input");
   const float alpha = gemm ? attr_float("alpha", 1.0f) : 1.0f;
   const float beta = gemm ? attr_float("beta", 1.0f) : 1.0f;
   std::vector<float> weight(std::size_t(out_features) * in_features);
   for (int o = 0; o < out_features; ++o)
     for (int i = 0; i < in_features; ++i)
       weight[std::size_t(o) * in_features + i] =
-          alpha * float(trans_b ? b.values[std::size_t(o) * in_features + i] : b.values[std::size_t(i) * out_features + o]);
-  std::vector<int> inputs{a.tensor, constant_tensor(node_->input(1), std::move(weight), Shape{out_features, in_features, 1, 1})};
+          alpha * float(trans_b ? b.values[std::size_t(o) * in_features + i]
+                                : b.values[std::size_t(i) * out_features + o]);
+  std::vector<int> inputs{a.tensor, constant_tensor(node_->input(1), std::move(weight),
+                                                    Shape{out_features, in_features, 1, 1})};
   if (gemm && has_input(2)) {
     const Constant& c = constant_input(2, "bias");
     std::vector<float> bias(out_features);
     if (c.count() == 1) {
       std::fill(bias.begin(), bias.end(), beta * float(c.values[0]));
     } else if (c.count() == out_features) {
-      for (int o = 0; o < out_features; ++o) bias[o] = beta * float(c.values[o]);
+      for (int o = 0; o < out_features; ++o)
+        bias[o] = beta * float(c.values[o]);
     } else {
       fail_node("the bias must have one value per output");
     }
-    inputs.push_back(constant_tensor(node_->input(2), std::move(bias), Shape{1, out_features, 1, 1}));
+    inputs.push_back(
+        constant_tensor(node_->input(2), std::move(bias), Shape{1, out_features, 1, 1}));
   }
   const int y = define_output(0, 2);
   add_layer(OpType::FullyConnected, std::move(inputs), {y});
@@ -868,43 +1032,53 @@ void OnnxImporter::reshape_like() {
   int rank = -1;
   if (op == "Flatten") {
     std::int64_t axis = attr_int("axis", 1);
-    if (axis < 0) axis += x.rank;
-    if (axis != 1) fail_node("only flattening from axis 1 is supported");
+    if (axis < 0)
+      axis += x.rank;
+    if (axis != 1)
+      fail_node("only flattening from axis 1 is supported");
     rank = 2;
   } else if (op == "Reshape") {
     const Constant& shape = constant_input(1, "shape");
     std::vector<std::int64_t> dims;
-    for (double d : shape.values) dims.push_back(std::int64_t(d));
+    for (double d : shape.values)
+      dims.push_back(std::int64_t(d));
     if (dims.size() == 2 && (dims[0] == 1 || dims[0] == 0 || dims[0] == -1) &&
         (dims[1] == -1 || dims[1] == volume))
       rank = 2;
-    else if (dims.size() == 4 && (dims[0] == 1 || dims[0] == 0) && (dims[1] == in.c || dims[1] == -1) &&
-             dims[2] == 1 && dims[3] == 1 && in.h == 1 && in.w == 1)
+    else if (dims.size() == 4 && (dims[0] == 1 || dims[0] == 0) &&
+             (dims[1] == in.c || dims[1] == -1) && dims[2] == 1 && dims[3] == 1 && in.h == 1 &&
+             in.w == 1)
       rank = 4;
     else
       fail_node("only a reshape to [N, C*H*W] or from [N, C] to [N, C, 1, 1] is supported");
   } else {
     std::vector<std::int64_t> axes = attr_ints("axes");
     if (axes.empty() && has_input(1))
-      for (double a : constant_input(1, "axes").values) axes.push_back(std::int64_t(a));
+      for (double a : constant_input(1, "axes").values)
+        axes.push_back(std::int64_t(a));
     const int out_rank = op == "Squeeze" ? x.rank - int(axes.size()) : x.rank + int(axes.size());
     for (auto& a : axes)
-      if (a < 0) a += op == "Squeeze" ? x.rank : out_rank;
+      if (a < 0)
+        a += op == "Squeeze" ? x.rank : out_rank;
     std::sort(axes.begin(), axes.end());
     if (axes != std::vector<std::int64_t>{2, 3} || in.h != 1 || in.w != 1)
       fail_node("only squeezing or unsqueezing the unit H and W axes is supported");
     rank = op == "Squeeze" ? 2 : 4;
   }
-  if (rank == 4 && x.rank == 2 && !(in.h == 1 && in.w == 1)) fail_node("unsupported reshape");
+  if (rank == 4 && x.rank == 2 && !(in.h == 1 && in.w == 1))
+    fail_node("unsupported reshape");
   alias_output(0, Value{x.tensor, rank});
 }
 
 void OnnxImporter::argmax() {
   const Value x = value_input(0);
   std::int64_t axis = attr_int("axis", 0);
-  if (axis < 0) axis += x.rank;
-  if (axis != 1) fail_node("only argmax over channels (axis 1) is supported");
-  if (attr_int("select_last_index", 0) != 0) fail_node("select_last_index is not supported");
+  if (axis < 0)
+    axis += x.rank;
+  if (axis != 1)
+    fail_node("only argmax over channels (axis 1) is supported");
+  if (attr_int("select_last_index", 0) != 0)
+    fail_node("select_last_index is not supported");
   const int y = define_output(0, x.rank);
   add_layer(OpType::ArgMax, {x.tensor}, {y});
 }
@@ -939,7 +1113,8 @@ Network import_onnx_bytes(std::string_view bytes, const std::string& source) {
   onnx::ModelProto model;
   if (bytes.empty() || bytes.size() > std::size_t(std::numeric_limits<int>::max()) ||
       !model.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
-    throw Error(source + ": not a valid ONNX model (the protobuf does not parse: corrupt or truncated?)");
+    throw Error(source +
+                ": not a valid ONNX model (the protobuf does not parse: corrupt or truncated?)");
   }
   return OnnxImporter(model, source).run();
 }

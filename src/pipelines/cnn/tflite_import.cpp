@@ -24,12 +24,14 @@ struct PendingPad {
 
 class TfliteImporter {
  public:
-  TfliteImporter(const tfl::Model& model, std::string source) : model_(model), source_(std::move(source)) {}
+  TfliteImporter(const tfl::Model& model, std::string source)
+      : model_(model), source_(std::move(source)) {}
   Network run();
 
  private:
   [[noreturn]] void fail(const std::string& message) const {
-    throw Error(source_ + ": operator " + std::to_string(op_index_) + " (" + op_name_ + "): " + message);
+    throw Error(source_ + ": operator " + std::to_string(op_index_) + " (" + op_name_ +
+                "): " + message);
   }
 
   // The TFLite tensor at operator input / output `i` (-1 where the slot is empty).
@@ -39,11 +41,13 @@ class TfliteImporter {
   }
   int output_id(int i) const {
     const auto* outputs = op_->outputs();
-    if (!outputs || static_cast<int>(outputs->size()) <= i) fail("missing output " + std::to_string(i));
+    if (!outputs || static_cast<int>(outputs->size()) <= i)
+      fail("missing output " + std::to_string(i));
     return outputs->Get(i);
   }
   const tfl::Tensor& tensor(int id) const {
-    if (id < 0 || id >= static_cast<int>(graph_->tensors()->size())) fail("refers to tensor " + std::to_string(id));
+    if (id < 0 || id >= static_cast<int>(graph_->tensors()->size()))
+      fail("refers to tensor " + std::to_string(id));
     return *graph_->tensors()->Get(id);
   }
   std::vector<int> dims(int id) const {
@@ -57,30 +61,37 @@ class TfliteImporter {
   bool is_constant(int id) const { return constants_.count(id) > 0; }
   const std::vector<float>& constant(int id, const char* what) const {
     auto it = constants_.find(id);
-    if (id < 0 || it == constants_.end()) fail(std::string(what) + " is not a constant");
+    if (id < 0 || it == constants_.end())
+      fail(std::string(what) + " is not a constant");
     return it->second;
   }
   // NHWC (or [N, C]) dims as the Network's NCHW shape.
   Shape nchw(int id) const {
     const std::vector<int> d = dims(id);
-    if (d.size() == 4) return Shape{d[0], d[3], d[1], d[2]};
-    if (d.size() == 2) return Shape{d[0], d[1], 1, 1};
-    fail("tensor '" + tensor_name(id) + "' has rank " + std::to_string(d.size()) + " (expected NHWC or NC)");
+    if (d.size() == 4)
+      return Shape{d[0], d[3], d[1], d[2]};
+    if (d.size() == 2)
+      return Shape{d[0], d[1], 1, 1};
+    fail("tensor '" + tensor_name(id) + "' has rank " + std::to_string(d.size()) +
+         " (expected NHWC or NC)");
   }
   int rank(int id) const { return static_cast<int>(dims(id).size()); }
 
   // The Network tensor holding TFLite tensor `id`'s values.
   int value(int id) const {
-    if (pads_.count(id)) fail("a PAD result feeds an operator that cannot absorb it as padding");
+    if (pads_.count(id))
+      fail("a PAD result feeds an operator that cannot absorb it as padding");
     auto it = value_of_.find(id);
     if (it == value_of_.end()) {
-      if (is_constant(id)) fail("constant '" + tensor_name(id) + "' where a computed tensor is expected");
+      if (is_constant(id))
+        fail("constant '" + tensor_name(id) + "' where a computed tensor is expected");
       fail("tensor '" + tensor_name(id) + "' is read before any operator writes it");
     }
     return it->second;
   }
   int define(int id) {
-    if (is_constant(id)) fail("writes the constant '" + tensor_name(id) + "'");
+    if (is_constant(id))
+      fail("writes the constant '" + tensor_name(id) + "'");
     Tensor t;
     t.name = tensor_name(id);
     const int index = network_.add_tensor(std::move(t));
@@ -95,7 +106,8 @@ class TfliteImporter {
     t.constant = true;
     return network_.add_tensor(std::move(t));
   }
-  Layer& add_layer(OpType type, std::vector<int> inputs, std::vector<int> outputs, Layer layer = {}) {
+  Layer& add_layer(OpType type, std::vector<int> inputs, std::vector<int> outputs,
+                   Layer layer = {}) {
     layer.type = type;
     layer.name = network_.tensors[outputs[0]].name;
     layer.inputs = std::move(inputs);
@@ -114,7 +126,8 @@ class TfliteImporter {
       case tfl::ActivationFunctionType::RELU6:
         return Activation::Relu6;
       default:
-        fail(std::string("fused activation ") + tfl::EnumNameActivationFunctionType(f) + " is not supported");
+        fail(std::string("fused activation ") + tfl::EnumNameActivationFunctionType(f) +
+             " is not supported");
     }
   }
   // Runs `activation` on the operator's output: fused into `layer` where it can take one, else a
@@ -150,13 +163,14 @@ class TfliteImporter {
   Network network_;
   std::map<int, std::vector<float>> constants_;  // TFLite tensor -> float values, as stored
   std::map<int, int> value_of_;                  // TFLite tensor -> Network tensor
-  std::map<int, int> readers_;                   // TFLite tensor -> operators reading it (+ outputs)
-  std::map<int, int> producer_;                  // Network tensor -> layer writing it
+  std::map<int, int> readers_;   // TFLite tensor -> operators reading it (+ outputs)
+  std::map<int, int> producer_;  // Network tensor -> layer writing it
   std::map<int, PendingPad> pads_;
 };
 
 Network TfliteImporter::run() {
-  if (!model_.subgraphs() || model_.subgraphs()->size() == 0) throw Error(source_ + ": the model has no subgraph");
+  if (!model_.subgraphs() || model_.subgraphs()->size() == 0)
+    throw Error(source_ + ": the model has no subgraph");
   if (model_.subgraphs()->size() > 1) {
     throw Error(source_ + ": the model has " + std::to_string(model_.subgraphs()->size()) +
                 " subgraphs (control flow is not supported)");
@@ -170,12 +184,15 @@ Network TfliteImporter::run() {
   const auto* buffers = model_.buffers();
   for (int id = 0; id < static_cast<int>(graph_->tensors()->size()); ++id) {
     const tfl::Tensor& t = *graph_->tensors()->Get(id);
-    if (t.buffer() == 0 || !buffers || t.buffer() >= buffers->size()) continue;
+    if (t.buffer() == 0 || !buffers || t.buffer() >= buffers->size())
+      continue;
     const auto* data = buffers->Get(t.buffer())->data();
-    if (!data || data->size() == 0) continue;
+    if (!data || data->size() == 0)
+      continue;
     std::int64_t count = 1;
     if (t.shape())
-      for (int d : *t.shape()) count *= d;
+      for (int d : *t.shape())
+        count *= d;
     std::vector<float> values(static_cast<std::size_t>(count));
     std::size_t element = 0;
     switch (t.type()) {
@@ -194,7 +211,8 @@ Network TfliteImporter::run() {
     }
     if (data->size() != element * static_cast<std::size_t>(count)) {
       throw Error(source_ + ": tensor '" + (t.name() ? t.name()->str() : "?") + "' has " +
-                  std::to_string(data->size()) + " bytes of data for " + std::to_string(count) + " elements");
+                  std::to_string(data->size()) + " bytes of data for " + std::to_string(count) +
+                  " elements");
     }
     const std::uint8_t* bytes = data->data();
     for (std::int64_t i = 0; i < count; ++i) {
@@ -230,14 +248,17 @@ Network TfliteImporter::run() {
   for (const auto* op : *graph_->operators())
     if (op->inputs())
       for (int id : *op->inputs())
-        if (id >= 0) ++readers_[id];
-  for (int id : *graph_->outputs()) ++readers_[id];
+        if (id >= 0)
+          ++readers_[id];
+  for (int id : *graph_->outputs())
+    ++readers_[id];
 
   for (int id : *graph_->inputs()) {
     op_name_ = "input";
     const std::vector<int> d = dims(id);
     if (tensor(id).type() != tfl::TensorType::FLOAT32)
-      throw Error(source_ + ": input '" + tensor_name(id) + "' is not float32 (quantized models are not supported)");
+      throw Error(source_ + ": input '" + tensor_name(id) +
+                  "' is not float32 (quantized models are not supported)");
     if (d.size() != 4 || d[0] != 1)
       throw Error(source_ + ": input '" + tensor_name(id) + "' is not a 1xHxWxC image");
     const int index = define(id);
@@ -258,7 +279,8 @@ Network TfliteImporter::run() {
     const char* builtin_name = tfl::EnumNameBuiltinOperator(builtin);
     op_name_ = builtin == tfl::BuiltinOperator::CUSTOM && code.custom_code()
                    ? code.custom_code()->str()
-                   : (builtin_name && *builtin_name ? builtin_name : "builtin " + std::to_string(int(builtin)));
+                   : (builtin_name && *builtin_name ? builtin_name
+                                                    : "builtin " + std::to_string(int(builtin)));
     using B = tfl::BuiltinOperator;
     switch (builtin) {
       case B::CONV_2D:
@@ -275,12 +297,14 @@ Network TfliteImporter::run() {
         break;
       case B::ADD: {
         const auto* o = op_->builtin_options_as_AddOptions();
-        elementwise(OpType::Add, o ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE);
+        elementwise(OpType::Add,
+                    o ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE);
         break;
       }
       case B::MUL: {
         const auto* o = op_->builtin_options_as_MulOptions();
-        elementwise(OpType::Mul, o ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE);
+        elementwise(OpType::Mul,
+                    o ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE);
         break;
       }
       case B::RELU:
@@ -329,7 +353,8 @@ Network TfliteImporter::run() {
         }
         [[fallthrough]];
       default:
-        throw Error(source_ + ": operator " + std::to_string(op_index_) + " '" + op_name_ + "' is not supported");
+        throw Error(source_ + ": operator " + std::to_string(op_index_) + " '" + op_name_ +
+                    "' is not supported");
     }
   }
   if (!pads_.empty()) {
@@ -339,20 +364,23 @@ Network TfliteImporter::run() {
   }
   for (int id : *graph_->outputs()) {
     auto it = value_of_.find(id);
-    if (it == value_of_.end()) throw Error(source_ + ": output '" + tensor_name(id) + "' is not computed");
+    if (it == value_of_.end())
+      throw Error(source_ + ": output '" + tensor_name(id) + "' is not computed");
     network_.outputs.push_back(it->second);
   }
   infer_shapes(network_);
   // Every tensor the Network computes must have the shape the TFLite model states for it.
   for (const auto& [id, index] : value_of_) {
     const std::vector<int> d = dims(id);
-    if (d.size() != 4 && d.size() != 2) continue;
+    if (d.size() != 4 && d.size() != 2)
+      continue;
     const Shape expected = nchw(id);
     const Shape& got = network_.tensors[index].shape;
     if (got.elements() != expected.elements() || (d.size() == 4 && !(got == expected))) {
-      throw Error(source_ + ": tensor '" + tensor_name(id) + "' comes out " + std::to_string(got.c) + "x" +
-                  std::to_string(got.h) + "x" + std::to_string(got.w) + " where the model says " +
-                  std::to_string(expected.c) + "x" + std::to_string(expected.h) + "x" + std::to_string(expected.w));
+      throw Error(source_ + ": tensor '" + tensor_name(id) + "' comes out " +
+                  std::to_string(got.c) + "x" + std::to_string(got.h) + "x" +
+                  std::to_string(got.w) + " where the model says " + std::to_string(expected.c) +
+                  "x" + std::to_string(expected.h) + "x" + std::to_string(expected.w));
     }
   }
   std::string name = std::filesystem::path(source_).stem().string();
@@ -361,10 +389,11 @@ Network TfliteImporter::run() {
 }
 
 void TfliteImporter::finish_with_activation(int layer_tensor, Activation activation) {
-  if (activation == Activation::None) return;
+  if (activation == Activation::None)
+    return;
   const int layer_index = producer_.at(layer_tensor);
   static const std::set<OpType> fusable{OpType::Conv, OpType::ConvTranspose, OpType::FullyConnected,
-                                        OpType::Add, OpType::Mul, OpType::BatchNorm};
+                                        OpType::Add,  OpType::Mul,           OpType::BatchNorm};
   if (fusable.count(network_.layers[layer_index].type) &&
       network_.layers[layer_index].activation == Activation::None) {
     network_.layers[layer_index].activation = activation;
@@ -386,7 +415,8 @@ void TfliteImporter::conv(bool depthwise) {
   PendingPad extra;
   if (auto it = pads_.find(in_id); it != pads_.end()) {
     extra = it->second;
-    if (--readers_[in_id] == 0) pads_.erase(it);
+    if (--readers_[in_id] == 0)
+      pads_.erase(it);
     in_id = extra.input;
   }
   const int x = value(in_id);
@@ -394,7 +424,8 @@ void TfliteImporter::conv(bool depthwise) {
   const Shape padded = nchw(input_id(0));
   const std::vector<int> wd = dims(input_id(1));
   const std::vector<float>& w = constant(input_id(1), "the weight");
-  if (wd.size() != 4) fail("the weight must have rank 4");
+  if (wd.size() != 4)
+    fail("the weight must have rank 4");
   Layer layer;
   tfl::Padding padding;
   tfl::ActivationFunctionType activation;
@@ -402,7 +433,8 @@ void TfliteImporter::conv(bool depthwise) {
   std::vector<float> weight(w.size());
   if (!depthwise) {
     const auto* o = op_->builtin_options_as_Conv2DOptions();
-    if (!o) fail("missing Conv2DOptions");
+    if (!o)
+      fail("missing Conv2DOptions");
     padding = o->padding();
     activation = o->fused_activation_function();
     layer.stride_h = o->stride_h();
@@ -412,20 +444,26 @@ void TfliteImporter::conv(bool depthwise) {
     // OHWI -> OIHW
     out_channels = wd[0];
     const int ci = wd[3];
-    if (ci <= 0 || in.c % ci != 0) fail("input channels " + std::to_string(in.c) + " do not divide into the weight's " + std::to_string(ci));
+    if (ci <= 0 || in.c % ci != 0)
+      fail("input channels " + std::to_string(in.c) + " do not divide into the weight's " +
+           std::to_string(ci));
     layer.groups = in.c / ci;
     for (int o_ = 0; o_ < out_channels; ++o_)
       for (int y = 0; y < kh; ++y)
         for (int x_ = 0; x_ < kw; ++x_)
           for (int i = 0; i < ci; ++i)
-            weight[((std::size_t(o_) * ci + i) * kh + y) * kw + x_] = w[((std::size_t(o_) * kh + y) * kw + x_) * ci + i];
-    std::vector<int> inputs{x, constant_tensor(tensor_name(input_id(1)), std::move(weight), Shape{out_channels, ci, kh, kw})};
+            weight[((std::size_t(o_) * ci + i) * kh + y) * kw + x_] =
+                w[((std::size_t(o_) * kh + y) * kw + x_) * ci + i];
+    std::vector<int> inputs{x, constant_tensor(tensor_name(input_id(1)), std::move(weight),
+                                               Shape{out_channels, ci, kh, kw})};
     if (input_id(2) >= 0)
-      inputs.push_back(constant_tensor(tensor_name(input_id(2)), constant(input_id(2), "the bias"), Shape{1, out_channels, 1, 1}));
+      inputs.push_back(constant_tensor(tensor_name(input_id(2)), constant(input_id(2), "the bias"),
+                                       Shape{1, out_channels, 1, 1}));
     layer.inputs = std::move(inputs);
   } else {
     const auto* o = op_->builtin_options_as_DepthwiseConv2DOptions();
-    if (!o) fail("missing DepthwiseConv2DOptions");
+    if (!o)
+      fail("missing DepthwiseConv2DOptions");
     padding = o->padding();
     activation = o->fused_activation_function();
     layer.stride_h = o->stride_h();
@@ -433,17 +471,22 @@ void TfliteImporter::conv(bool depthwise) {
     layer.dilation_h = o->dilation_h_factor();
     layer.dilation_w = o->dilation_w_factor();
     // 1HWO -> O1HW, groups = C_in
-    if (wd[0] != 1) fail("a depthwise weight must be 1xHxWxC");
+    if (wd[0] != 1)
+      fail("a depthwise weight must be 1xHxWxC");
     out_channels = wd[3];
-    if (out_channels % in.c != 0) fail("output channels are not a multiple of the input channels");
+    if (out_channels % in.c != 0)
+      fail("output channels are not a multiple of the input channels");
     layer.groups = in.c;
     for (int o_ = 0; o_ < out_channels; ++o_)
       for (int y = 0; y < kh; ++y)
         for (int x_ = 0; x_ < kw; ++x_)
-          weight[(std::size_t(o_) * kh + y) * kw + x_] = w[(std::size_t(y) * kw + x_) * out_channels + o_];
-    std::vector<int> inputs{x, constant_tensor(tensor_name(input_id(1)), std::move(weight), Shape{out_channels, 1, kh, kw})};
+          weight[(std::size_t(o_) * kh + y) * kw + x_] =
+              w[(std::size_t(y) * kw + x_) * out_channels + o_];
+    std::vector<int> inputs{x, constant_tensor(tensor_name(input_id(1)), std::move(weight),
+                                               Shape{out_channels, 1, kh, kw})};
     if (input_id(2) >= 0)
-      inputs.push_back(constant_tensor(tensor_name(input_id(2)), constant(input_id(2), "the bias"), Shape{1, out_channels, 1, 1}));
+      inputs.push_back(constant_tensor(tensor_name(input_id(2)), constant(input_id(2), "the bias"),
+                                       Shape{1, out_channels, 1, 1}));
     layer.inputs = std::move(inputs);
   }
   layer.kernel_h = kh;
@@ -478,35 +521,42 @@ void TfliteImporter::transpose_conv(bool mediapipe) {
   const Shape out = nchw(output_id(0));
   const std::vector<int> wd = dims(w_id);
   const std::vector<float>& w = constant(w_id, "the weight");
-  if (wd.size() != 4) fail("the weight must have rank 4");
+  if (wd.size() != 4)
+    fail("the weight must have rank 4");
   const int co = wd[0], kh = wd[1], kw = wd[2], ci = wd[3];
-  if (ci != in.c || co != out.c) fail("the weight's channels disagree with the input and output");
+  if (ci != in.c || co != out.c)
+    fail("the weight's channels disagree with the input and output");
   bool same_padding;
   Layer layer;
   tfl::ActivationFunctionType activation = tfl::ActivationFunctionType::NONE;
   if (mediapipe) {
     const auto* options = op_->custom_options();
-    if (!options || options->size() < 12) fail("custom options must hold padding, stride_w and stride_h (12 bytes)");
+    if (!options || options->size() < 12)
+      fail("custom options must hold padding, stride_w and stride_h (12 bytes)");
     std::int32_t fields[3];
     std::memcpy(fields, options->data(), sizeof fields);
-    if (fields[0] != 1 && fields[0] != 2) fail("unknown padding " + std::to_string(fields[0]));
+    if (fields[0] != 1 && fields[0] != 2)
+      fail("unknown padding " + std::to_string(fields[0]));
     same_padding = fields[0] == 1;
     layer.stride_w = fields[1];
     layer.stride_h = fields[2];
   } else {
     const auto* o = op_->builtin_options_as_TransposeConvOptions();
-    if (!o) fail("missing TransposeConvOptions");
+    if (!o)
+      fail("missing TransposeConvOptions");
     same_padding = o->padding() == tfl::Padding::SAME;
     layer.stride_w = o->stride_w();
     layer.stride_h = o->stride_h();
     activation = o->fused_activation_function();
   }
-  if (layer.stride_h < 1 || layer.stride_w < 1) fail("strides must be positive");
+  if (layer.stride_h < 1 || layer.stride_w < 1)
+    fail("strides must be positive");
   layer.kernel_h = kh;
   layer.kernel_w = kw;
   // Output pixel o receives input pixel i through tap k where o = i * stride - pad_before + k;
   // the output size is the model's, so the padding after (or output padding) makes up the rest.
-  auto solve = [&](int in_size, int k, int s, int out_size, int& before, int& after, int& output_padding) {
+  auto solve = [&](int in_size, int k, int s, int out_size, int& before, int& after,
+                   int& output_padding) {
     const int total = (in_size - 1) * s + k - out_size;
     if (total >= 0) {
       before = same_padding ? total / 2 : 0;
@@ -523,9 +573,13 @@ void TfliteImporter::transpose_conv(bool mediapipe) {
     for (int y = 0; y < kh; ++y)
       for (int x_ = 0; x_ < kw; ++x_)
         for (int i = 0; i < ci; ++i)
-          weight[((std::size_t(i) * co + o) * kh + y) * kw + x_] = w[((std::size_t(o) * kh + y) * kw + x_) * ci + i];
-  std::vector<int> inputs{x, constant_tensor(tensor_name(w_id), std::move(weight), Shape{ci, co, kh, kw})};
-  if (b_id >= 0) inputs.push_back(constant_tensor(tensor_name(b_id), constant(b_id, "the bias"), Shape{1, co, 1, 1}));
+          weight[((std::size_t(i) * co + o) * kh + y) * kw + x_] =
+              w[((std::size_t(o) * kh + y) * kw + x_) * ci + i];
+  std::vector<int> inputs{
+      x, constant_tensor(tensor_name(w_id), std::move(weight), Shape{ci, co, kh, kw})};
+  if (b_id >= 0)
+    inputs.push_back(
+        constant_tensor(tensor_name(b_id), constant(b_id, "the bias"), Shape{1, co, 1, 1}));
   layer.activation = fused(activation);
   const int y = define(output_id(0));
   add_layer(OpType::ConvTranspose, std::move(inputs), {y}, layer);
@@ -536,13 +590,16 @@ void TfliteImporter::fully_connected() {
   const int x = value(input_id(0));
   const std::vector<int> wd = dims(input_id(1));
   const std::vector<float>& w = constant(input_id(1), "the weight");
-  if (wd.size() != 2) fail("the weight must be a matrix");
-  if (o && o->weights_format() != 0) fail("shuffled weights are not supported");
+  if (wd.size() != 2)
+    fail("the weight must be a matrix");
+  if (o && o->weights_format() != 0)
+    fail("shuffled weights are not supported");
   const int out_features = wd[0], in_features = wd[1];
   // TFLite flattens NHWC (h, w, c order); the Network flattens NCHW (c, h, w order).
   const Shape x_shape = network_.tensors[x].shape;
   const int c = x_shape.c, h = x_shape.h, wdt = x_shape.w;
-  if (std::int64_t{c} * h * wdt != in_features) fail("the weight's input size disagrees with the input");
+  if (std::int64_t{c} * h * wdt != in_features)
+    fail("the weight's input size disagrees with the input");
   std::vector<float> weight(w.size());
   for (int of = 0; of < out_features; ++of)
     for (int ch = 0; ch < c; ++ch)
@@ -550,9 +607,11 @@ void TfliteImporter::fully_connected() {
         for (int xx = 0; xx < wdt; ++xx)
           weight[std::size_t(of) * in_features + (std::size_t(ch) * h + y) * wdt + xx] =
               w[std::size_t(of) * in_features + (std::size_t(y) * wdt + xx) * c + ch];
-  std::vector<int> inputs{x, constant_tensor(tensor_name(input_id(1)), std::move(weight), Shape{out_features, in_features, 1, 1})};
+  std::vector<int> inputs{x, constant_tensor(tensor_name(input_id(1)), std::move(weight),
+                                             Shape{out_features, in_features, 1, 1})};
   if (input_id(2) >= 0)
-    inputs.push_back(constant_tensor(tensor_name(input_id(2)), constant(input_id(2), "the bias"), Shape{1, out_features, 1, 1}));
+    inputs.push_back(constant_tensor(tensor_name(input_id(2)), constant(input_id(2), "the bias"),
+                                     Shape{1, out_features, 1, 1}));
   const int y = define(output_id(0));
   Layer layer;
   layer.activation = fused(o ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE);
@@ -561,7 +620,8 @@ void TfliteImporter::fully_connected() {
 
 void TfliteImporter::elementwise(OpType type, tfl::ActivationFunctionType activation) {
   int a_id = input_id(0), b_id = input_id(1);
-  if (is_constant(a_id)) std::swap(a_id, b_id);
+  if (is_constant(a_id))
+    std::swap(a_id, b_id);
   int b;
   if (is_constant(b_id)) {
     const std::vector<float>& c = constant(b_id, "the operand");
@@ -577,7 +637,8 @@ void TfliteImporter::elementwise(OpType type, tfl::ActivationFunctionType activa
     b = constant_tensor(tensor_name(b_id), std::move(per_channel), Shape{1, shape.c, 1, 1});
   } else {
     // The Network broadcasts its second operand: put the [1, 1, 1, C] one there.
-    if (nchw(a_id).elements() < nchw(b_id).elements()) std::swap(a_id, b_id);
+    if (nchw(a_id).elements() < nchw(b_id).elements())
+      std::swap(a_id, b_id);
     b = value(b_id);
   }
   const int a = value(a_id);
@@ -591,11 +652,13 @@ void TfliteImporter::activation(Activation activation) {
   const int in_id = input_id(0);
   const int x = value(in_id);
   auto it = producer_.find(x);
-  const bool graph_output = std::find(graph_->outputs()->begin(), graph_->outputs()->end(), in_id) != graph_->outputs()->end();
+  const bool graph_output = std::find(graph_->outputs()->begin(), graph_->outputs()->end(),
+                                      in_id) != graph_->outputs()->end();
   if (it != producer_.end() && readers_[in_id] == 1 && !graph_output) {
     Layer& layer = network_.layers[it->second];
-    static const std::set<OpType> fusable{OpType::Conv, OpType::ConvTranspose, OpType::FullyConnected,
-                                          OpType::Add, OpType::Mul, OpType::BatchNorm};
+    static const std::set<OpType> fusable{
+        OpType::Conv, OpType::ConvTranspose, OpType::FullyConnected,
+        OpType::Add,  OpType::Mul,           OpType::BatchNorm};
     if (fusable.count(layer.type) && layer.activation == Activation::None) {
       layer.activation = activation;
       network_.tensors[x].name = tensor_name(output_id(0));
@@ -611,13 +674,15 @@ void TfliteImporter::activation(Activation activation) {
 
 void TfliteImporter::pool(OpType type) {
   const auto* o = op_->builtin_options_as_Pool2DOptions();
-  if (!o) fail("missing Pool2DOptions");
+  if (!o)
+    fail("missing Pool2DOptions");
   const int in_id = input_id(0);
   const int x = value(in_id);
   const Shape in = nchw(in_id);
   const int y = define(output_id(0));
   const int kh = o->filter_height(), kw = o->filter_width();
-  if (type == OpType::AveragePool && kh == in.h && kw == in.w && o->padding() == tfl::Padding::VALID) {
+  if (type == OpType::AveragePool && kh == in.h && kw == in.w &&
+      o->padding() == tfl::Padding::VALID) {
     add_layer(OpType::GlobalAveragePool, {x}, {y});
   } else {
     Layer layer;
@@ -641,11 +706,14 @@ void TfliteImporter::pool(OpType type) {
 
 void TfliteImporter::mean() {
   const int in_id = input_id(0);
-  if (rank(in_id) != 4) fail("the input must be NHWC");
+  if (rank(in_id) != 4)
+    fail("the input must be NHWC");
   std::vector<int> axes;
-  for (float a : constant(input_id(1), "the axes")) axes.push_back(a < 0 ? int(a) + 4 : int(a));
+  for (float a : constant(input_id(1), "the axes"))
+    axes.push_back(a < 0 ? int(a) + 4 : int(a));
   std::sort(axes.begin(), axes.end());
-  if (axes != std::vector<int>{1, 2}) fail("only a mean over H and W (axes 1, 2) is supported");
+  if (axes != std::vector<int>{1, 2})
+    fail("only a mean over H and W (axes 1, 2) is supported");
   const int x = value(in_id);
   const int y = define(output_id(0));
   add_layer(OpType::GlobalAveragePool, {x}, {y});
@@ -656,7 +724,8 @@ void TfliteImporter::resize(bool bilinear) {
   const int x = value(in_id);
   const Shape in = nchw(in_id);
   const std::vector<float>& size = constant(input_id(1), "the output size");
-  if (size.size() != 2) fail("the output size must have 2 values");
+  if (size.size() != 2)
+    fail("the output size must have 2 values");
   const int out_h = int(size[0]), out_w = int(size[1]);
   bool align_corners, half_pixel;
   if (bilinear) {
@@ -676,13 +745,11 @@ void TfliteImporter::resize(bool bilinear) {
                                : half_pixel  ? ResizeCoordinates::HalfPixel
                                              : ResizeCoordinates::Asymmetric;
   } else {
-    // The runtime's nearest is floor(x * in / out), TFLite's default; with half-pixel centres it
-    // picks the same pixels when the output is a whole multiple of the input.
+    // The runtime rounds nearest coordinates as TFLite does (see reference.hpp).
     layer.resize_mode = ResizeMode::Nearest;
-    layer.resize_coordinates = ResizeCoordinates::Asymmetric;
-    const bool whole = out_h % in.h == 0 && out_w % in.w == 0;
-    if (align_corners || (half_pixel && !whole))
-      fail("nearest resize with align_corners, or half-pixel centres at a fractional scale, is not supported");
+    layer.resize_coordinates = align_corners ? ResizeCoordinates::AlignCorners
+                               : half_pixel  ? ResizeCoordinates::HalfPixel
+                                             : ResizeCoordinates::Asymmetric;
   }
   const int y = define(output_id(0));
   add_layer(OpType::Resize, {x}, {y}, layer);
@@ -690,13 +757,17 @@ void TfliteImporter::resize(bool bilinear) {
 
 void TfliteImporter::concatenation() {
   const auto* o = op_->builtin_options_as_ConcatenationOptions();
-  if (!o) fail("missing ConcatenationOptions");
+  if (!o)
+    fail("missing ConcatenationOptions");
   std::vector<int> inputs;
   const int r = rank(input_id(0));
-  for (int i = 0; i < static_cast<int>(op_->inputs()->size()); ++i) inputs.push_back(value(input_id(i)));
+  for (int i = 0; i < static_cast<int>(op_->inputs()->size()); ++i)
+    inputs.push_back(value(input_id(i)));
   int axis = o->axis();
-  if (axis < 0) axis += r;
-  if (axis != r - 1) fail("only concatenation along channels (the last axis) is supported");
+  if (axis < 0)
+    axis += r;
+  if (axis != r - 1)
+    fail("only concatenation along channels (the last axis) is supported");
   const int y = define(output_id(0));
   add_layer(OpType::Concat, std::move(inputs), {y});
   finish_with_activation(y, fused(o->fused_activation_function()));
@@ -706,22 +777,30 @@ void TfliteImporter::pad() {
   const int in_id = input_id(0);
   (void)value(in_id);
   const std::vector<float>& p = constant(input_id(1), "the paddings");
-  if (p.size() != 8 || rank(in_id) != 4) fail("only the padding of an NHWC tensor is supported");
-  if (p[0] != 0 || p[1] != 0 || p[6] != 0 || p[7] != 0) fail("padding of the batch or channels is not supported");
-  if (input_id(2) >= 0) fail("padding with a value other than zero is not supported");
+  if (p.size() != 8 || rank(in_id) != 4)
+    fail("only the padding of an NHWC tensor is supported");
+  if (p[0] != 0 || p[1] != 0 || p[6] != 0 || p[7] != 0)
+    fail("padding of the batch or channels is not supported");
+  if (input_id(2) >= 0)
+    fail("padding with a value other than zero is not supported");
   PendingPad pending{in_id, int(p[2]), int(p[3]), int(p[4]), int(p[5])};
   const int out_id = output_id(0);
   // Absorbed by the convolutions that read it.
   for (const auto* op : *graph_->operators()) {
-    if (!op->inputs() || op->inputs()->size() == 0 || op->inputs()->Get(0) != out_id) continue;
+    if (!op->inputs() || op->inputs()->size() == 0 || op->inputs()->Get(0) != out_id)
+      continue;
     const auto& code = *model_.operator_codes()->Get(op->opcode_index());
-    const int b = std::max<int>(code.deprecated_builtin_code(), static_cast<int>(code.builtin_code()));
-    if (b != int(tfl::BuiltinOperator::CONV_2D) && b != int(tfl::BuiltinOperator::DEPTHWISE_CONV_2D))
-      fail("its result feeds a " + std::string(tfl::EnumNameBuiltinOperator(tfl::BuiltinOperator(b))) +
+    const int b =
+        std::max<int>(code.deprecated_builtin_code(), static_cast<int>(code.builtin_code()));
+    if (b != int(tfl::BuiltinOperator::CONV_2D) &&
+        b != int(tfl::BuiltinOperator::DEPTHWISE_CONV_2D))
+      fail("its result feeds a " +
+           std::string(tfl::EnumNameBuiltinOperator(tfl::BuiltinOperator(b))) +
            ", which cannot absorb zero padding");
   }
   for (int id : *graph_->outputs())
-    if (id == out_id) fail("a padded graph output is not supported");
+    if (id == out_id)
+      fail("a padded graph output is not supported");
   pads_[out_id] = pending;
 }
 
@@ -732,16 +811,20 @@ void TfliteImporter::reshape() {
   const Shape in = network_.tensors[x].shape;
   const std::int64_t volume = in.elements();
   const bool flatten = out.size() == 2 && out[0] == 1 && out[1] == volume;
-  const bool unflatten = out.size() == 4 && out[0] == 1 && out[1] == 1 && out[2] == 1 && out[3] == volume &&
-                         in.h == 1 && in.w == 1;
-  if (!flatten && !unflatten) fail("only a reshape to [1, N] (before FULLY_CONNECTED) or [1, 1, 1, C] is supported");
+  const bool unflatten = out.size() == 4 && out[0] == 1 && out[1] == 1 && out[2] == 1 &&
+                         out[3] == volume && in.h == 1 && in.w == 1;
+  if (!flatten && !unflatten)
+    fail("only a reshape to [1, N] (before FULLY_CONNECTED) or [1, 1, 1, C] is supported");
   if (flatten && in.h * in.w > 1 && readers_[output_id(0)] > 0) {
     // Only FULLY_CONNECTED knows to read the NCHW tensor in TFLite's h, w, c order.
     for (const auto* op : *graph_->operators()) {
-      if (!op->inputs() || op->inputs()->size() == 0 || op->inputs()->Get(0) != output_id(0)) continue;
+      if (!op->inputs() || op->inputs()->size() == 0 || op->inputs()->Get(0) != output_id(0))
+        continue;
       const auto& code = *model_.operator_codes()->Get(op->opcode_index());
-      const int b = std::max<int>(code.deprecated_builtin_code(), static_cast<int>(code.builtin_code()));
-      if (b != int(tfl::BuiltinOperator::FULLY_CONNECTED)) fail("a flattened image feeds something other than FULLY_CONNECTED");
+      const int b =
+          std::max<int>(code.deprecated_builtin_code(), static_cast<int>(code.builtin_code()));
+      if (b != int(tfl::BuiltinOperator::FULLY_CONNECTED))
+        fail("a flattened image feeds something other than FULLY_CONNECTED");
     }
   }
   value_of_[output_id(0)] = x;
@@ -762,14 +845,17 @@ Network import_tflite_bytes(std::span<const std::uint8_t> bytes, const std::stri
   }
   flatbuffers::Verifier verifier(bytes.data(), bytes.size());
   if (!tfl::VerifyModelBuffer(verifier)) {
-    throw Error(source + ": not a valid TFLite model (the FlatBuffer fails verification: corrupt or truncated?)");
+    throw Error(
+        source +
+        ": not a valid TFLite model (the FlatBuffer fails verification: corrupt or truncated?)");
   }
   const tfl::Model* model = tfl::GetModel(bytes.data());
   try {
     return TfliteImporter(*model, source).run();
   } catch (const Error& e) {
     const std::string message = e.what();
-    if (message.rfind(source, 0) == 0) throw;
+    if (message.rfind(source, 0) == 0)
+      throw;
     throw Error(source + ": " + message);
   }
 }

@@ -1,0 +1,79 @@
+#pragma once
+// Shared by the model importer tests: the small ONNX graphs written at test time by
+// tests/data/cnn/make_onnx_models.py (with /usr/bin/python3 and python3-onnx), their weights as
+// the script saw them, and where scripts/fetch-models caches the MediaPipe models.
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pipelines/cnn/network.hpp"
+
+namespace vkslam::cnn::test {
+
+// The folder holding the generated models, or empty (with `why` set) when they cannot be made.
+inline std::filesystem::path onnx_test_models(std::string& why) {
+  static std::filesystem::path folder;
+  static std::string failure;
+  static bool tried = false;
+  if (!tried) {
+    tried = true;
+    const std::filesystem::path out =
+        std::filesystem::temp_directory_path() / ("vkslam-onnx-models-" + std::to_string(getpid()));
+    const std::string command = "/usr/bin/python3 " VKSLAM_SOURCE_DIR
+                                "/tests/data/cnn/make_onnx_models.py '" +
+                                out.string() + "' > '" + out.string() + ".log' 2>&1";
+    if (std::system(command.c_str()) == 0) {
+      folder = out;
+    } else {
+      failure = "cannot write the test models with /usr/bin/python3 and python3-onnx (see " +
+                out.string() + ".log)";
+    }
+  }
+  why = failure;
+  return folder;
+}
+
+// The initializers of `model` as the generating script wrote them: name -> flat values.
+inline std::map<std::string, std::vector<float>> onnx_test_weights(
+    const std::filesystem::path& model) {
+  std::ifstream in(std::filesystem::path(model).replace_extension(".json"));
+  const nlohmann::json json = nlohmann::json::parse(in);
+  std::map<std::string, std::vector<float>> weights;
+  for (const auto& [name, entry] : json.items())
+    weights[name] = entry["values"].get<std::vector<float>>();
+  return weights;
+}
+
+// scripts/fetch-models' cache of MediaPipe's selfie segmentation.
+inline std::filesystem::path mediapipe_model(const std::string& file) {
+  std::filesystem::path cache;
+  if (const char* dir = std::getenv("VKSLAM_MODEL_CACHE")) {
+    cache = dir;
+  } else if (const char* xdg = std::getenv("XDG_CACHE_HOME")) {
+    cache = std::filesystem::path(xdg) / "vkslam/models";
+  } else if (const char* home = std::getenv("HOME")) {
+    cache = std::filesystem::path(home) / ".cache/vkslam/models";
+  }
+  return cache / "mediapipe-selfie-segmentation" / file;
+}
+
+inline const Layer* find_layer(const Network& net, const std::string& name) {
+  for (const Layer& layer : net.layers)
+    if (layer.name == name)
+      return &layer;
+  return nullptr;
+}
+
+inline int count_layers(const Network& net, OpType type) {
+  int n = 0;
+  for (const Layer& layer : net.layers)
+    n += layer.type == type;
+  return n;
+}
+
+}  // namespace vkslam::cnn::test
