@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -188,6 +189,9 @@ class OnnxImporter {
   Value value_input(int i) const {
     if (!has_input(i))
       fail_node("missing input " + std::to_string(i));
+    if (pending_pads_.count(node_->input(i)))
+      fail_node("reads the output of a Pad ('" + node_->input(i) +
+                "'), which only a Conv or an AveragePool right after it can take as its padding");
     auto it = values_.find(node_->input(i));
     if (it != values_.end())
       return it->second;
@@ -273,6 +277,18 @@ class OnnxImporter {
   void constant_node();
   void clip();
   void hard_sigmoid();
+  void pad();
+  // A Pad before this node's input 0 (zero-filled, H and W only), if there is one.
+  struct PendingPad {
+    Value input;
+    int top = 0, left = 0, bottom = 0, right = 0;
+  };
+  std::optional<PendingPad> pad_before_input() const {
+    auto it = has_input(0) ? pending_pads_.find(node_->input(0)) : pending_pads_.end();
+    if (it == pending_pads_.end())
+      return std::nullopt;
+    return it->second;
+  }
 
   void window_attributes(Layer& layer, const std::vector<std::int64_t>& kernel, Shape input,
                          bool forward);
@@ -293,6 +309,7 @@ class OnnxImporter {
   std::set<std::string> argmax_only_;  // values read by ArgMax nodes only
   // HardSigmoid(x) with alpha 1/6, beta 1/2, waiting for the Mul(x, it) that makes a hard-swish.
   std::unordered_map<std::string, Value> pending_hard_sigmoid_;
+  std::unordered_map<std::string, PendingPad> pending_pads_;
 };
 
 Network OnnxImporter::run() {
@@ -391,6 +408,8 @@ Network OnnxImporter::run() {
       clip();
     else if (op == "HardSigmoid")
       hard_sigmoid();
+    else if (op == "Pad")
+      pad();
     else if (op == "MaxPool")
       pool(OpType::MaxPool);
     else if (op == "AveragePool")
@@ -511,7 +530,8 @@ void OnnxImporter::window_attributes(Layer& layer, const std::vector<std::int64_
 }
 
 void OnnxImporter::convolution(bool transposed) {
-  const Value x = value_input(0);
+  const std::optional<PendingPad> padded = transposed ? std::nullopt : pad_before_input();
+  const Value x = padded ? padded->input : value_input(0);
   if (x.rank != 4)
     fail_node("only 2-D convolutions of NCHW tensors are supported");
   const Constant& w = constant_input(1, "weight");
@@ -544,7 +564,15 @@ void OnnxImporter::convolution(bool transposed) {
   const std::string auto_pad = attr_string("auto_pad", "NOTSET");
   if (!transposed) {
     const bool needs_shape = auto_pad == "SAME_UPPER" || auto_pad == "SAME_LOWER";
+    if (padded && needs_shape)
+      fail_node("auto_pad after a Pad is not supported");
     window_attributes(layer, kernel, needs_shape ? shape_of(x.tensor) : Shape{}, true);
+    if (padded) {
+      layer.pad_top += padded->top;
+      layer.pad_left += padded->left;
+      layer.pad_bottom += padded->bottom;
+      layer.pad_right += padded->right;
+    }
   } else {
     std::vector<std::int64_t> output_shape = attr_ints("output_shape");
     const bool same = auto_pad == "SAME_UPPER" || auto_pad == "SAME_LOWER";
@@ -642,10 +670,17 @@ bool OnnxImporter::try_fuse_activation(const std::string& input, int readers,
   Layer& layer = network_.layers[it->second];
   static const std::set<OpType> fusable{OpType::Conv, OpType::ConvTranspose, OpType::FullyConnected,
                                         OpType::Add,  OpType::Mul,           OpType::BatchNorm};
-  if (!fusable.count(layer.type) || layer.activation != Activation::None ||
-      layer.outputs.size() != 1)
+  if (!fusable.count(layer.type) || layer.outputs.size() != 1)
     return false;
-  layer.activation = activation;
+  // Exporters write ReLU6 as Relu then Clip(0, 6): the two compose into one.
+  const Activation before = layer.activation;
+  const bool relus = (before == Activation::Relu || before == Activation::Relu6) &&
+                     (activation == Activation::Relu || activation == Activation::Relu6);
+  if (before != Activation::None && !relus)
+    return false;
+  layer.activation = relus && (before == Activation::Relu6 || activation == Activation::Relu6)
+                         ? Activation::Relu6
+                         : activation;
   network_.tensors[input_tensor].name = node_->output(0);
   alias_output(0, values_.at(input));
   return true;
@@ -692,7 +727,10 @@ void OnnxImporter::hard_sigmoid() {
 }
 
 void OnnxImporter::pool(OpType type) {
-  const Value x = value_input(0);
+  const std::optional<PendingPad> padded = pad_before_input();
+  if (padded && type == OpType::MaxPool)
+    fail_node("zero padding (a Pad) before a MaxPool is not supported");
+  const Value x = padded ? padded->input : value_input(0);
   if (x.rank != 4)
     fail_node("only 2-D pooling of NCHW tensors is supported");
   if (attr_int("storage_order", 0) != 0)
@@ -708,6 +746,17 @@ void OnnxImporter::pool(OpType type) {
     layer.count_include_pad = attr_int("count_include_pad", 0) != 0;
     if (layer.dilation_h != 1 || layer.dilation_w != 1)
       fail_node("dilated average pooling is not supported");
+    if (padded) {
+      // The Pad's zeros count in the average (PyTorch writes avg_pool2d's padding so).
+      const bool own_pads = layer.pad_top || layer.pad_left || layer.pad_bottom || layer.pad_right;
+      if (needs_shape || (own_pads && !layer.count_include_pad))
+        fail_node("a Pad before an AveragePool with padding of its own that does not count");
+      layer.count_include_pad = true;
+      layer.pad_top += padded->top;
+      layer.pad_left += padded->left;
+      layer.pad_bottom += padded->bottom;
+      layer.pad_right += padded->right;
+    }
   }
   if (ceil_mode) {
     // Rounding the output size up is the same as padding the bottom and right just enough for the
@@ -734,6 +783,34 @@ void OnnxImporter::pool(OpType type) {
     pool_indices_.insert(outputs.back());
   }
   add_layer(type, {x.tensor}, outputs, std::move(layer));
+}
+
+void OnnxImporter::pad() {
+  const Value x = value_input(0);
+  if (x.rank != 4)
+    fail_node("only the padding of an NCHW tensor is supported");
+  if (attr_string("mode", "constant") != "constant")
+    fail_node("only constant (zero) padding is supported");
+  std::vector<std::int64_t> pads;
+  double fill = 0;
+  if (opset_ < 11) {
+    pads = attr_ints("pads");
+    fill = attr_float("value", 0.0f);
+  } else {
+    for (double p : constant_input(1, "pads").values)
+      pads.push_back(std::int64_t(p));
+    if (has_input(2))
+      fill = constant_input(2, "constant_value").values.at(0);
+  }
+  if (fill != 0)
+    fail_node("only zero padding is supported");
+  if (pads.size() != 8 || pads[0] || pads[1] || pads[4] || pads[5])
+    fail_node("only padding of H and W is supported");
+  for (std::int64_t p : pads)
+    if (p < 0)
+      fail_node("negative padding (cropping) is not supported");
+  pending_pads_[node_->output(0)] =
+      PendingPad{x, int(pads[2]), int(pads[3]), int(pads[6]), int(pads[7])};
 }
 
 void OnnxImporter::max_unpool() {

@@ -145,6 +145,24 @@ def scaled_gemm_and_clip(folder):
     save(folder, "scaled_gemm_and_clip", nodes, [value("x", [1, 2, 2, 2])], [value("y", [1, 6])], init)
 
 
+def exporter_patterns(folder):
+    """What torch.onnx.export writes: ReLU6 as Relu then Clip, avg_pool2d's counted padding as a
+    Pad before the AveragePool, a Pad before a Conv. Opset 10 (Clip and Pad with attributes), so
+    OpenCV 4.6 reads it too."""
+    init = [weight("w", (4, 3, 3, 3)), weight("b", (4,)), weight("w2", (2, 4, 3, 3))]
+    nodes = [
+        helper.make_node("Conv", ["x", "w", "b"], ["c"], name="conv", kernel_shape=[3, 3], pads=[1, 1, 1, 1]),
+        helper.make_node("Relu", ["c"], ["r"], name="relu"),
+        helper.make_node("Clip", ["r"], ["r6"], name="clip", min=0.0, max=6.0),
+        helper.make_node("Pad", ["r6"], ["padded"], name="pad", mode="constant", pads=[0, 0, 1, 1, 0, 0, 1, 1]),
+        helper.make_node("AveragePool", ["padded"], ["a"], name="avg", kernel_shape=[3, 3], strides=[2, 2]),
+        helper.make_node("Pad", ["a"], ["a_padded"], name="pad2", mode="constant", pads=[0, 0, 2, 0, 0, 0, 1, 1]),
+        helper.make_node("Conv", ["a_padded", "w2"], ["y"], name="conv2", kernel_shape=[3, 3]),
+    ]
+    save(folder, "exporter_patterns", nodes, [value("x", [1, 3, 9, 10])], [value("y", [1, 2, 6, 4])], init,
+         opset=10)
+
+
 def unsupported(folder):
     init = [weight("w", (2, 3, 1, 1))]
     nodes = [
@@ -157,5 +175,5 @@ def unsupported(folder):
 if __name__ == "__main__":
     out = sys.argv[1]
     os.makedirs(out, exist_ok=True)
-    for make in (segnet_block, mobile_block, classifier, scaled_gemm_and_clip, unsupported):
+    for make in (segnet_block, mobile_block, classifier, scaled_gemm_and_clip, exporter_patterns, unsupported):
         make(out)

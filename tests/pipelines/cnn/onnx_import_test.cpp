@@ -158,6 +158,23 @@ TEST_F(OnnxImport, GemmScalesClipInputsAndConstantSubDiv) {
     EXPECT_FLOAT_EQ(bf[i], 2.0f * w["b"][i]);  // beta
 }
 
+TEST_F(OnnxImport, ExporterPatternsReluClipAndPadsFold) {
+  const Network net = import_onnx(model("exporter_patterns"));
+  ASSERT_EQ(net.layers.size(), 3u);
+  const Layer& conv = *find_layer(net, "conv");
+  EXPECT_EQ(conv.activation, Activation::Relu6);  // Relu then Clip(0, 6)
+  const Layer& avg = *find_layer(net, "avg");
+  EXPECT_TRUE(avg.count_include_pad);  // the Pad's zeros count
+  EXPECT_EQ(avg.pad_top, 1);
+  EXPECT_EQ(avg.pad_right, 1);
+  const Layer& conv2 = *find_layer(net, "conv2");
+  EXPECT_EQ(conv2.pad_top, 2);
+  EXPECT_EQ(conv2.pad_left, 0);
+  EXPECT_EQ(conv2.pad_bottom, 1);
+  EXPECT_EQ(conv2.pad_right, 1);
+  EXPECT_EQ(net.tensors[net.outputs[0]].shape, (Shape{1, 2, 6, 4}));
+}
+
 TEST_F(OnnxImport, UnsupportedOperatorNamesTheFileTheNodeAndTheOperator) {
   const std::string path = model("unsupported").string();
   try {
@@ -279,12 +296,12 @@ TEST_F(OnnxImport, GpuMatchesOpenCvDnnOnSegnetBlock) {
   EXPECT_EQ(equal, static_cast<int>(indices.size()));  // random inputs: no ties within a window
 }
 
-TEST_F(OnnxImport, GpuMatchesOpenCvDnnOnMobileBlockAndClassifier) {
-  for (const char* name : {"mobile_block", "classifier"}) {
+TEST_F(OnnxImport, GpuMatchesOpenCvDnnOnMobileBlockClassifierAndExporterPatterns) {
+  for (const char* name : {"mobile_block", "classifier", "exporter_patterns"}) {
     SCOPED_TRACE(name);
     const Network net = import_onnx(model(name));
     const std::vector<float> input = random_input(net, 12);
-    const std::string output = net.tensors[net.outputs[0]].name == "out" ? "out" : "scores";
+    const std::string output = net.tensors[net.outputs[0]].name;
     const OpenCvRun cv_run = run_opencv(model(name), net, input, {output});
     NetworkRuntime runtime(vkslam::test::context(), net);
     runtime.poison(0x7FC00000u);
