@@ -879,9 +879,8 @@ void OnnxImporter::resize(bool upsample) {
   std::vector<double> scales;
   std::optional<std::pair<int, int>> sizes;
   if (upsample && opset_ < 9) {
-    for (float s : attribute("scales") ? attribute("scales")->floats()
-                                       : decltype(attribute("scales")->floats()){})
-      scales.push_back(s);
+    if (const auto* a = attribute("scales"))
+      scales.assign(a->floats().begin(), a->floats().end());
   } else if (upsample || opset_ < 11) {
     scales = constant_input(1, "scales").values;
   } else {

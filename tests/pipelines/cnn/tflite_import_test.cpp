@@ -13,6 +13,7 @@
 #include <random>
 
 #include "import_fixtures.hpp"
+#include "pipelines/cnn/import_support.hpp"
 #include "pipelines/cnn/reference.hpp"
 #include "pipelines/cnn/runtime.hpp"
 #include "pipelines/cnn/tflite/schema_generated.h"
@@ -400,6 +401,18 @@ TEST(TfliteImport, CorruptOrTruncatedFilesGiveOneLine) {
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     }
   }
+}
+
+TEST(ModelImport, PicksTheImporterByExtension) {
+  try {
+    import_model("weights.pb");
+    FAIL() << "imported a .pb";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "weights.pb: unknown model format '.pb' (expected .onnx or .tflite)");
+  }
+  EXPECT_THROW(import_model("/nonexistent/model.tflite"), Error);
+  EXPECT_THROW(import_model("/nonexistent/model.onnx"), Error);
 }
 
 // MediaPipe's selfie segmentation, as scripts/fetch-models caches it.
