@@ -48,6 +48,8 @@ target_link_libraries(vkslam_cnn PUBLIC onnx_proto flatbuffers::flatbuffers)
 vkslam_library(vkslam_datasets ${src}/slam/datasets vkslam_eval Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_viz ${src}/slam/viz vkslam_eval vkslam_util Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_report ${src}/slam/report vkslam_eval vkslam_vk vkslam_fpga)
+vkslam_library(vkslam_segmentation ${src}/slam/segmentation vkslam_cnn vkslam_datasets vkslam_viz
+               nlohmann_json::nlohmann_json)
 vkslam_library(vkslam_dense ${src}/slam/dense vkslam_kfusion vkslam_dynfilter vkslam_datasets vkslam_viz vkslam_report)
 vkslam_library(vkslam_features ${src}/slam/features
                vkslam_orb vkslam_datasets vkslam_viz vkslam_report vkslam_eval)
@@ -57,6 +59,6 @@ vkslam_library(vkslam_synthetic ${src}/slam/synthetic vkslam_synth vkslam_datase
 # into the executable (a static library would drop the registrations).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${src}/cli/*.cpp)
 add_executable(vkslam ${cli_sources})
-target_link_libraries(vkslam PRIVATE vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
+target_link_libraries(vkslam PRIVATE vkslam_segmentation vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(vkslam vkslam_shaders)
