@@ -28,6 +28,9 @@ add_dependencies(vkslam_kfusion vkslam_shaders)
 vkslam_library(vkslam_orb ${src}/pipelines/orb
                vkslam_vk vkslam_fpga glm::glm Eigen3::Eigen ${OpenCV_LIBS})
 add_dependencies(vkslam_orb vkslam_shaders)
+vkslam_library(vkslam_fastslam ${src}/pipelines/fastslam
+               vkslam_vk vkslam_fpga Eigen3::Eigen)
+add_dependencies(vkslam_fastslam vkslam_shaders)
 vkslam_library(vkslam_datasets ${src}/slam/datasets vkslam_eval Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_viz ${src}/slam/viz vkslam_eval vkslam_util Eigen3::Eigen ${OpenCV_LIBS})
 vkslam_library(vkslam_report ${src}/slam/report vkslam_eval vkslam_vk vkslam_fpga)
