@@ -37,12 +37,14 @@ vkslam_library(vkslam_report ${src}/slam/report vkslam_eval vkslam_vk vkslam_fpg
 vkslam_library(vkslam_dense ${src}/slam/dense vkslam_kfusion vkslam_datasets vkslam_viz vkslam_report)
 vkslam_library(vkslam_features ${src}/slam/features
                vkslam_orb vkslam_datasets vkslam_viz vkslam_report vkslam_eval)
+vkslam_library(vkslam_fastslam_run ${src}/slam/fastslam
+               vkslam_fastslam vkslam_synth vkslam_eval vkslam_viz vkslam_util ${OpenCV_LIBS})
 vkslam_library(vkslam_synthetic ${src}/slam/synthetic vkslam_synth vkslam_datasets vkslam_viz)
 
 # The CLI is one file per subcommand; each registers itself, so the sources are compiled straight
 # into the executable (a static library would drop the registrations).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${src}/cli/*.cpp)
 add_executable(vkslam ${cli_sources})
-target_link_libraries(vkslam PRIVATE vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
+target_link_libraries(vkslam PRIVATE vkslam_fastslam_run vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(vkslam vkslam_shaders)

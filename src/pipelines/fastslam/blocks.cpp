@@ -30,29 +30,33 @@ struct FastSlamBlocks::Resources {
         fb3(c, desc("fb3_proposal", 5)),
         fb4(c, desc("fb4_update", 5)),
         fb5(c, desc("fb5_initialize", 5)),
-        fb6_sums(c, [] {
-          vk::KernelDesc d = desc("fb6_partial_sums", 3);
-          d.spec.set(1, kSubtasks);
-          return d;
-        }()),
-        fb6_prefix(c, [] {
-          vk::KernelDesc d = desc("fb6_block_prefix", 5, kBlock);
-          d.bram_bytes = 2 * kBlock * sizeof(double);
-          return d;
-        }()),
-        fb6_scan(c, [] {
-          vk::KernelDesc d;
-          d.shader = "fastslam/fb6_block_scan";
-          d.storage_buffers = 3;
-          d.workgroup_invocations = 1;
-          d.spec.set(0, kBlock);
-          return d;
-        }()),
-        fb6_ancestors(c, [] {
-          vk::KernelDesc d = desc("fb6_ancestors", 7);
-          d.spec.set(1, kBlock);
-          return d;
-        }()),
+        fb6_sums(c,
+                 [] {
+                   vk::KernelDesc d = desc("fb6_partial_sums", 3);
+                   d.spec.set(1, kSubtasks);
+                   return d;
+                 }()),
+        fb6_prefix(c,
+                   [] {
+                     vk::KernelDesc d = desc("fb6_block_prefix", 5, kBlock);
+                     d.bram_bytes = 2 * kBlock * sizeof(double);
+                     return d;
+                   }()),
+        fb6_scan(c,
+                 [] {
+                   vk::KernelDesc d;
+                   d.shader = "fastslam/fb6_block_scan";
+                   d.storage_buffers = 3;
+                   d.workgroup_invocations = 1;
+                   d.spec.set(0, kBlock);
+                   return d;
+                 }()),
+        fb6_ancestors(c,
+                      [] {
+                        vk::KernelDesc d = desc("fb6_ancestors", 7);
+                        d.spec.set(1, kBlock);
+                        return d;
+                      }()),
         fb6_copy(c, desc("fb6_copy_maps", 4)),
         params(c, "fastslam params", sizeof(FilterParams), vk::Tier::Host),
         observations(c, "fastslam observations", sizeof(Observation) * std::max(m, 1u),
@@ -63,12 +67,12 @@ struct FastSlamBlocks::Resources {
         prefix(c, "fastslam weight prefix", sizeof(double) * n, vk::Tier::Dram),
         block_totals(c, "fastslam block totals", sizeof(double) * vk::groups_for(n, kBlock),
                      vk::Tier::Dram),
-        block_offsets(c, "fastslam block offsets",
-                      sizeof(double) * (vk::groups_for(n, kBlock) + 1), vk::Tier::Dram),
+        block_offsets(c, "fastslam block offsets", sizeof(double) * (vk::groups_for(n, kBlock) + 1),
+                      vk::Tier::Dram),
         ancestors(c, "fastslam ancestors", sizeof(std::uint32_t) * n, vk::Tier::Dram) {
     for (int k = 0; k < 2; ++k) {
-      poses[k] = vk::Buffer(c, "fastslam poses " + std::to_string(k), sizeof(Pose) * n,
-                            vk::Tier::Dram);
+      poses[k] =
+          vk::Buffer(c, "fastslam poses " + std::to_string(k), sizeof(Pose) * n, vk::Tier::Dram);
       maps[k] = vk::Buffer(c, "fastslam map " + std::to_string(k),
                            sizeof(Landmark) * std::size_t(n) * l, vk::Tier::Dram);
     }
@@ -153,8 +157,8 @@ struct FastSlamBlocks::Resources {
   vk::Buffer params, observations, covariances, partials, resample_params, prefix, block_totals,
       block_offsets, ancestors;
   std::array<vk::Buffer, 2> poses, maps;
-  std::array<std::unique_ptr<vk::Graph>, 2> graph_fb1, graph_fb3, graph_fb4, graph_fb5,
-      graph_sums, graph_resample;
+  std::array<std::unique_ptr<vk::Graph>, 2> graph_fb1, graph_fb3, graph_fb4, graph_fb5, graph_sums,
+      graph_resample;
 };
 
 FastSlamBlocks::FastSlamBlocks(vk::Context& context, std::uint32_t particles,
@@ -314,7 +318,7 @@ void FastSlamBlocks::poison(std::uint32_t word) {
 
 std::vector<const vk::Graph*> FastSlamBlocks::graphs() const {
   const int k = current_;
-  return {res_->graph_fb1[k].get(), res_->graph_fb3[k].get(), res_->graph_fb4[k].get(),
+  return {res_->graph_fb1[k].get(), res_->graph_fb3[k].get(),  res_->graph_fb4[k].get(),
           res_->graph_fb5[k].get(), res_->graph_sums[k].get(), res_->graph_resample[k].get()};
 }
 

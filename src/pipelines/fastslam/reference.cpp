@@ -150,9 +150,14 @@ void predict(const FilterParams& p, std::vector<Pose>& poses,
     const Vec3 jr(0.5 * ca - d * sa / (2 * b), 0.5 * sa + d * ca / (2 * b), 1.0 / b);
     const Mat3 cov = sigma * sigma * (jl * jl.transpose() + jr * jr.transpose());
     const double f = p.pose_floor;
-    covariances[i].v = {float(cov(0, 0) + f), float(cov(0, 1)), float(cov(0, 2)),
-                        float(cov(1, 1) + f), float(cov(1, 2)), float(cov(2, 2) + f),
-                        0.0f, 0.0f};
+    covariances[i].v = {float(cov(0, 0) + f),
+                        float(cov(0, 1)),
+                        float(cov(0, 2)),
+                        float(cov(1, 1) + f),
+                        float(cov(1, 2)),
+                        float(cov(2, 2) + f),
+                        0.0f,
+                        0.0f};
   }
 }
 
@@ -176,8 +181,8 @@ void proposal(const FilterParams& p, std::span<const Observation> obs, State& s)
         continue;
       }
       const Mat23 gs = gs_of(pr), gl = gl_of(pr);
-      const Mat2 sm = gs * sigma * gs.transpose() +
-                      gl * landmark_covariance(lm) * gl.transpose() + r * Mat2::Identity();
+      const Mat2 sm = gs * sigma * gs.transpose() + gl * landmark_covariance(lm) * gl.transpose() +
+                      r * Mat2::Identity();
       const Mat32 gain = sigma * gs.transpose() * sm.inverse();
       mu += gain * (Vec2(o.u, o.v) - Vec2(pr.u, pr.v));
       mu.z() = wrap_angle(mu.z());
@@ -232,7 +237,8 @@ void update(const FilterParams& p, std::span<const Observation> obs, State& s) {
       const Mat2 lc = gs * pc * gs.transpose() + zc;
       const Vec2 innovation = Vec2(o.u, o.v) - Vec2(pr.u, pr.v);
       const double m2 = innovation.dot(lc.inverse() * innovation);
-      log_w -= 0.5 * std::min(m2, double(p.gate)) + 0.5 * std::log(4 * kPi * kPi * lc.determinant());
+      log_w -=
+          0.5 * std::min(m2, double(p.gate)) + 0.5 * std::log(4 * kPi * kPi * lc.determinant());
       const Mat32 gain = cl * gl.transpose() * zc.inverse();
       const Vec3 x = Vec3(lm.theta, lm.phi, lm.rho) + gain * innovation;
       cl -= gain * gl * cl;

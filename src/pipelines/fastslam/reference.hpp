@@ -34,10 +34,10 @@ struct State {
 };
 
 void predict(const FilterParams& p, std::vector<Pose>& poses,
-             std::vector<PoseCovariance>& covariances);                                      // FB1
-void proposal(const FilterParams& p, std::span<const Observation> obs, State& s);            // FB3
-void update(const FilterParams& p, std::span<const Observation> obs, State& s);              // FB4
-void initialize(const FilterParams& p, std::span<const Observation> obs, State& s);          // FB5
+             std::vector<PoseCovariance>& covariances);                              // FB1
+void proposal(const FilterParams& p, std::span<const Observation> obs, State& s);    // FB3
+void update(const FilterParams& p, std::span<const Observation> obs, State& s);      // FB4
+void initialize(const FilterParams& p, std::span<const Observation> obs, State& s);  // FB5
 // FB6: the K sub-task sums (sub-task k: particles with id % K == k), in double.
 std::vector<PartialSum> partial_sums(std::span<const Pose> poses, std::uint32_t subtasks);
 // Every weight summed at once in double: the check on the sub-task sums.

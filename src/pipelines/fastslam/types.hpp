@@ -29,10 +29,10 @@ struct FilterParams {
   float camera_height_m = 0.5f;
   float fx = 400, fy = 400, cx = 319.5f, cy = 239.5f;
   float pixel_sigma = 1.0f;
-  float rho_init = 0.4f;      // 1/m
-  float rho_sigma = 0.25f;    // 1/m
-  float pose_floor = 1e-8f;   // added to the prediction covariance's diagonal
-  float gate = 25.0f;         // the most one landmark adds to -2 log w (Mahalanobis squared)
+  float rho_init = 0.4f;     // 1/m
+  float rho_sigma = 0.25f;   // 1/m
+  float pose_floor = 1e-8f;  // added to the prediction covariance's diagonal
+  float gate = 25.0f;        // the most one landmark adds to -2 log w (Mahalanobis squared)
   float pad2 = 0;
   std::array<float, kNoiseTableSize> noise_table{};
 };

@@ -81,8 +81,11 @@ std::vector<GpuCapsule> pack_capsules(std::span<const Capsule> capsules) {
 }
 
 SyntheticRenderer::SyntheticRenderer(vk::Context& context, const WorldConfig& config)
+    : SyntheticRenderer(context, config, make_scene(config.seed)) {}
+
+SyntheticRenderer::SyntheticRenderer(vk::Context& context, const WorldConfig& config, Scene scene)
     : config_((check_config(config), config)),
-      scene_(make_scene(config.seed)),
+      scene_(std::move(scene)),
       max_capsules_(std::max(1u, config.people * kCapsulesPerPerson)),
       pixels_(std::size_t{config.camera.width} * config.camera.height),
       render_kernel_(context, render_desc(config.camera)),

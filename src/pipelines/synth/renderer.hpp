@@ -44,6 +44,8 @@ struct GpuCapsule {
 class SyntheticRenderer {
  public:
   SyntheticRenderer(vk::Context& context, const WorldConfig& config);
+  // The same with a scene of the caller's (for worlds other than make_scene's room).
+  SyntheticRenderer(vk::Context& context, const WorldConfig& config, Scene scene);
 
   // Frame i of the configured sequence (camera trajectory and people at t = i / fps).
   RenderedFrame render(std::uint32_t frame_index);

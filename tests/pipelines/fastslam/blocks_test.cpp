@@ -75,8 +75,8 @@ Scenario random_scenario(std::mt19937& rng, std::uint32_t n, std::uint32_t capac
     q.log_weight = float(2 * g(rng));
     const double a = 1e-4 * (1 + u(rng)), b = 1e-4 * (1 + u(rng)), c = 1e-4 * (1 + u(rng));
     const double xy = 0.3e-4 * (2 * u(rng) - 1);
-    s.state.covariances[i].v = {float(a), float(xy), float(0.2e-4), float(b), float(-0.1e-4),
-                                float(c), 0, 0};
+    s.state.covariances[i].v = {
+        float(a), float(xy), float(0.2e-4), float(b), float(-0.1e-4), float(c), 0, 0};
     for (std::uint32_t l = 0; l < capacity; ++l) {
       Landmark lm = base[l];
       lm.theta += float(0.01 * g(rng));
@@ -88,8 +88,7 @@ Scenario random_scenario(std::mt19937& rng, std::uint32_t n, std::uint32_t capac
     if (base[l].used != 0) {
       const ref::Projection pr = ref::project(p, bx, by, byaw, base[l]);
       if (pr.visible) {
-        s.observations.push_back(
-            {l, 0, float(pr.u + 2 * g(rng)), float(pr.v + 2 * g(rng))});
+        s.observations.push_back({l, 0, float(pr.u + 2 * g(rng)), float(pr.v + 2 * g(rng))});
       }
     } else if (u(rng) < 0.7 || l + 1 == capacity) {
       s.observations.push_back({l, 1, float(640 * u(rng)), float(480 * u(rng))});
