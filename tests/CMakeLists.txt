@@ -45,6 +45,7 @@ if(TARGET vkslam_test_vulkan)
   vkslam_add_test_folder(dense slam/dense vkslam_test_vulkan vkslam_dense vkslam_synthetic)
   vkslam_add_test_folder(orb pipelines/orb vkslam_test_vulkan vkslam_orb vkslam_synthetic)
   vkslam_add_test_folder(fastslam pipelines/fastslam vkslam_test_vulkan vkslam_fastslam)
+  vkslam_add_test_folder(fastslam_run slam/fastslam vkslam_test_vulkan vkslam_fastslam_run)
   vkslam_add_test_folder(features slam/features vkslam_test_vulkan vkslam_features vkslam_synthetic)
 endif()
 # The CLI tests run build/bin/vkslam as a user would.

@@ -35,10 +35,12 @@ World builtin_world() {
   World w;
   std::mt19937 rng(w.seed);
   const double W = w.room_width_m, D = w.room_depth_m;
-  add_wall(w.landmarks, rng, {0, 0}, {W, 0}, 0.6);
-  add_wall(w.landmarks, rng, {W, 0}, {W, D}, 0.6);
-  add_wall(w.landmarks, rng, {W, D}, {0, D}, 0.6);
-  add_wall(w.landmarks, rng, {0, D}, {0, 0}, 0.6);
+  // 0.8 m apart: 40 landmarks, so 65,536 particles' maps (48 B a landmark) stay within
+  // lavapipe's 128 MiB storage-buffer range
+  add_wall(w.landmarks, rng, {0, 0}, {W, 0}, 0.8);
+  add_wall(w.landmarks, rng, {W, 0}, {W, D}, 0.8);
+  add_wall(w.landmarks, rng, {W, D}, {0, D}, 0.8);
+  add_wall(w.landmarks, rng, {0, D}, {0, 0}, 0.8);
   // a cupboard face and a table edge, away from the path
   add_wall(w.landmarks, rng, {0.6, 0.5}, {0.6, 1.8}, 0.45);
   add_wall(w.landmarks, rng, {7.2, 4.2}, {6.0, 5.4}, 0.45);

@@ -42,7 +42,7 @@ struct World {
   std::uint32_t seed = 7;
 };
 
-// The built-in room: 8 x 6 m, landmarks every ~0.6 m along the walls at random heights and on two
+// The built-in room: 8 x 6 m, landmarks every ~0.8 m along the walls at random heights and on two
 // pieces of furniture.
 World builtin_world();
 // A JSON world: {"room": [w, d], "landmarks": [[x, y, z], ...], optional "path":
