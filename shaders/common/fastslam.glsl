@@ -9,7 +9,8 @@
 const float kPi = 3.14159265358979;
 const uint kNoiseTableSize = 60u;
 
-// One landmark of one particle's map: anchor (x0, y0) = the camera position at first sight (at the
+// One landmark of one particle's map (maps are slot-major: slot s of particle i at s * N + i, so
+// the lanes of a workgroup, consecutive particles, read consecutive landmarks): anchor (x0, y0) = the camera position at first sight (at the
 // camera height), azimuth theta, elevation phi, inverse depth rho, and the 3x3 EKF covariance of
 // (theta, phi, rho) (upper triangle). used = 1 once initialized.
 struct Landmark {

@@ -29,7 +29,7 @@ void main() {
     if (o.is_new != 0u) {
       continue;
     }
-    Landmark lm = map[i * params.landmark_capacity + o.slot];
+    Landmark lm = map[o.slot * params.particles + i];
     vec2 z;
     mat3x2 gs, gl;
     if (lm.c.w == 0.0 || !project(mu, lm, z, gs, gl)) {

@@ -28,7 +28,7 @@ void main() {
     if (o.is_new != 0u) {
       continue;
     }
-    uint index = i * params.landmark_capacity + o.slot;
+    uint index = o.slot * params.particles + i;
     Landmark lm = map[index];
     vec2 z;
     mat3x2 gs, gl;

@@ -42,6 +42,6 @@ void main() {
     float c11 = r * (dph_du * dph_du + dph_dv * dph_dv);
     lm.b = vec4(params.rho_init, c00, c01, 0.0);
     lm.c = vec4(c11, 0.0, params.rho_sigma * params.rho_sigma, 1.0);
-    map[i * params.landmark_capacity + o.slot] = lm;
+    map[o.slot * params.particles + i] = lm;
   }
 }

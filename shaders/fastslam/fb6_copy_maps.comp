@@ -1,6 +1,7 @@
 #version 450
 // FB6: each particle's map copied from its ancestor's into the second map buffer (no in-place
-// race). One invocation per (particle, landmark slot).
+// race). One invocation per (particle, landmark slot); maps are slot-major, so consecutive
+// invocations write consecutive particles.
 #extension GL_GOOGLE_include_directive : require
 layout(local_size_x_id = 0) in;
 #include "fastslam.glsl"
@@ -10,11 +11,11 @@ layout(std430, binding = 2) readonly buffer Map { Landmark map[]; };
 layout(std430, binding = 3) writeonly buffer NextMap { Landmark next_map[]; };
 
 void main() {
-  uint slot = gl_GlobalInvocationID.x;
-  uint i = gl_GlobalInvocationID.y + 65535u * gl_GlobalInvocationID.z;
-  uint l = params.landmark_capacity;
-  if (slot >= l || i >= params.particles) {
+  uint i = gl_GlobalInvocationID.x;
+  uint slot = gl_GlobalInvocationID.y;
+  uint n = params.particles;
+  if (i >= n || slot >= params.landmark_capacity) {
     return;
   }
-  next_map[i * l + slot] = map[ancestors[i] * l + slot];
+  next_map[slot * n + i] = map[slot * n + ancestors[i]];
 }

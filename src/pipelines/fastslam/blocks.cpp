@@ -140,8 +140,7 @@ struct FastSlamBlocks::Resources {
           .read(4, block_offsets)
           .write(5, ancestors)
           .write(6, next_pose);
-      g.dispatch("fastslam/fb6_copy_maps", fb6_copy,
-                 {vk::groups_for(l, kLocal), std::min(n, 65535u), vk::groups_for(n, 65535u)})
+      g.dispatch("fastslam/fb6_copy_maps", fb6_copy, {vk::groups_for(n, kLocal), l, 1})
           .read(0, params)
           .read(1, ancestors)
           .read(2, map)
@@ -208,7 +207,14 @@ void FastSlamBlocks::set_map(std::span<const Landmark> map) {
     throw Error("FastSLAM: a map of " + std::to_string(map.size()) + " slots; expected " +
                 std::to_string(std::size_t(particles_) * landmark_capacity_));
   }
-  res_->maps[current_].upload(map);
+  // particle-major in, slot-major on the device
+  std::vector<Landmark> slot_major(map.size());
+  for (std::size_t i = 0; i < particles_; ++i) {
+    for (std::size_t s = 0; s < landmark_capacity_; ++s) {
+      slot_major[s * particles_ + i] = map[i * landmark_capacity_ + s];
+    }
+  }
+  res_->maps[current_].upload(std::span<const Landmark>(slot_major));
 }
 
 void FastSlamBlocks::set_covariances(std::span<const PoseCovariance> c) {
@@ -293,12 +299,24 @@ std::vector<PoseCovariance> FastSlamBlocks::covariances() const {
 }
 
 std::vector<Landmark> FastSlamBlocks::map() const {
-  return res_->maps[current_].download_as<Landmark>(std::size_t(particles_) * landmark_capacity_);
+  const auto slot_major =
+      res_->maps[current_].download_as<Landmark>(std::size_t(particles_) * landmark_capacity_);
+  std::vector<Landmark> map(slot_major.size());
+  for (std::size_t i = 0; i < particles_; ++i) {
+    for (std::size_t s = 0; s < landmark_capacity_; ++s) {
+      map[i * landmark_capacity_ + s] = slot_major[s * particles_ + i];
+    }
+  }
+  return map;
 }
 
 std::vector<Landmark> FastSlamBlocks::particle_map(std::uint32_t particle) const {
-  return res_->maps[current_].download_as<Landmark>(
-      landmark_capacity_, sizeof(Landmark) * std::size_t(particle) * landmark_capacity_);
+  std::vector<Landmark> map(landmark_capacity_);
+  for (std::size_t s = 0; s < landmark_capacity_; ++s) {
+    res_->maps[current_].download(&map[s], sizeof(Landmark),
+                                  sizeof(Landmark) * (s * particles_ + particle));
+  }
+  return map;
 }
 
 std::vector<std::uint32_t> FastSlamBlocks::ancestors() const {

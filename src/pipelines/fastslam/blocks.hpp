@@ -40,7 +40,9 @@ class FastSlamBlocks {
 
   // Uploads all particles' poses and clears every map slot (unused).
   void reset(std::span<const Pose> poses);
-  void set_map(std::span<const Landmark> map);              // particles x capacity slots
+  // Maps are slot-major on the device; these take and give them particle-major
+  // (particle i's slot s at i * capacity + s).
+  void set_map(std::span<const Landmark> map);
   void set_covariances(std::span<const PoseCovariance> c);  // for tests of FB3-FB5 alone
   // The step's parameters; particles and landmark_capacity are filled in here.
   void set_params(FilterParams params);
