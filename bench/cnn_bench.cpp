@@ -120,7 +120,7 @@ BENCHMARK(BM_SegNet)
     ->Args({224, 224, 0})
     ->Args({360, 480, 1})
     ->Args({360, 480, 0})
-    ->Iterations(3)
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -8,8 +8,9 @@
 // same for every lane of the workgroup, since the lanes differ in pixels only) feed OCT * PX
 // fused multiply-adds. The sum is bias + taps in (ky, kx, input channel) order, one fma each.
 //
-// Weights are packed by the host, stationary for the whole run:
-//   weight[((((block * KH + ky) * KW + kx) * ICG + ic) * OCT + o]
+// Weights are packed by the host, stationary for the whole run, in vec4s (one load brings four
+// output channels' weights; lavapipe loads lane by lane, so fewer, wider loads pay):
+//   weight[(((block * KH + ky) * KW + kx) * ICG + ic) * OCV + o / 4][o % 4], OCV = ceil(OCT / 4)
 // where block counts OCT-channel blocks over all groups (group = block / BLOCKS) and channels
 // past the group's OCG are zero; bias[block * OCT + o], zero-padded alike.
 #extension GL_EXT_control_flow_attributes : require
@@ -36,7 +37,7 @@ layout(constant_id = 17) const int OCT = 4;     // output channels an invocation
 layout(constant_id = 18) const int PX = 4;      // output pixels (along a row) it computes
 
 layout(std430, binding = 0) readonly buffer Input { float input_values[]; };
-layout(std430, binding = 1) readonly buffer Weight { float weight[]; };
+layout(std430, binding = 1) readonly buffer Weight { vec4 weight[]; };
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 
 
@@ -45,6 +46,7 @@ layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 // unused value. (A private array rather than an out parameter: glslang 12 will not match an
 // out parameter sized by specialization constants.)
 float acc[OCT * PX];
+const int OCV = (OCT + 3) / 4;
 
 void conv_tile(int block, int oy, int ox0) {
   const int group = block / BLOCKS;
@@ -66,7 +68,7 @@ void conv_tile(int block, int oy, int ox0) {
         ok[p] = row_ok && ix >= 0 && ix < IW;
         offset[p] = channel0 + (ok[p] ? iy * IW + ix : 0);
       }
-      int w = ((block * KH + ky) * KW + kx) * ICG * OCT;
+      int w = ((block * KH + ky) * KW + kx) * ICG * OCV;
       // Not unrolled: lavapipe compiles a fully unrolled channel loop very slowly (minutes).
       [[dont_unroll]] for (int ic = 0; ic < ICG; ++ic) {
         float x[PX];
@@ -75,13 +77,18 @@ void conv_tile(int block, int oy, int ox0) {
           x[p] = ok[p] ? v : 0.0;
           offset[p] += plane;
         }
-        [[unroll]] for (int o = 0; o < OCT; ++o) {
-          const float wo = weight[w + o];
-          [[unroll]] for (int p = 0; p < PX; ++p) {
-            acc[o * PX + p] = fma(x[p], wo, acc[o * PX + p]);
+        [[unroll]] for (int v = 0; v < OCV; ++v) {
+          const vec4 wv = weight[w + v];
+          [[unroll]] for (int k = 0; k < 4; ++k) {
+            const int o = v * 4 + k;
+            if (o < OCT) {
+              [[unroll]] for (int p = 0; p < PX; ++p) {
+                acc[o * PX + p] = fma(x[p], wv[k], acc[o * PX + p]);
+              }
+            }
           }
         }
-        w += OCT;
+        w += OCV;
       }
     }
   }

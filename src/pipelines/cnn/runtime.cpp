@@ -364,7 +364,8 @@ void NetworkRuntime::add_conv_step(const Step& step) {
 
   // Packed weights and bias (cnn_conv.glsl gives the layout), zero past each group's channels.
   const std::size_t total_blocks = std::size_t(groups) * blocks;
-  std::vector<float> packed(total_blocks * kh * kw * icg * oct, 0.0f);
+  const int ocs = (oct + 3) / 4 * 4;  // the vec4-padded channel stride of the packing
+  std::vector<float> packed(total_blocks * kh * kw * icg * ocs, 0.0f);
   std::vector<float> bias(total_blocks * oct, 0.0f);
   const bool has_bias = conv.inputs.size() > 2;
   for (int g = 0; g < groups; ++g) {
@@ -380,7 +381,7 @@ void NetworkRuntime::add_conv_step(const Step& step) {
         for (int ky = 0; ky < kh; ++ky) {
           for (int kx = 0; kx < kw; ++kx) {
             for (int ic = 0; ic < icg; ++ic) {
-              packed[((((block * kh + ky) * kw + kx) * icg + ic) * oct) + o] =
+              packed[((((block * kh + ky) * kw + kx) * icg + ic) * ocs) + o] =
                   w.data[((std::size_t(oc) * icg + ic) * kh + ky) * kw + kx];
             }
           }

@@ -50,7 +50,7 @@ TEST(CnnOps, ConvolutionAnyGeometry) {
     if (trial % 4 != 3)
       constants.push_back(random_constant("b", {1, c_out, 1, 1}, rng));
     RuntimeOptions options;
-    options.conv_channel_tile = trial % 2 ? 8 : 4;
+    options.conv_channel_tile = trial % 3 == 0 ? 16 : (trial % 2 ? 8 : 4);
     options.conv_pixel_tile = 1 + trial % 4;
     SCOPED_TRACE("trial " + std::to_string(trial) + ": " + std::to_string(c_in) + "->" +
                  std::to_string(c_out) + " g" + std::to_string(conv.groups) + " k" +

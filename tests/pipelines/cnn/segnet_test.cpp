@@ -26,6 +26,18 @@ SegNetOptions small_segnet() {
   return options;
 }
 
+// A smaller register tile than the default: lavapipe compiles the fused kernels of the default
+// 16 x 4 tile slowly, and the schedules' agreement does not depend on the tile (each output is
+// the same chain of operations whatever the tile; EachFusedModeMatchesLayerByLayer and
+// CnnOps.ConvolutionAnyGeometry cover the tiles).
+RuntimeOptions quick_tile(Schedule schedule) {
+  RuntimeOptions options;
+  options.schedule = schedule;
+  options.conv_channel_tile = 8;
+  options.conv_pixel_tile = 2;
+  return options;
+}
+
 bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
@@ -42,15 +54,13 @@ TEST(CnnSegNet, RuntimeFindsTheSeedsModeSequence) {
   EXPECT_EQ(pools, 5);
   EXPECT_EQ(unpools, 5);
   EXPECT_EQ(net.tensors[net.outputs[0]].shape, (Shape{1, 5, 36, 44}));
-  NetworkRuntime fused(vkslam::test::context(), net);
+  NetworkRuntime fused(vkslam::test::context(), net, quick_tile(Schedule::Fused));
   EXPECT_EQ(fused.mode_sequence(), kSegNetModes);
   EXPECT_EQ(fused.steps().size(), 26u);  // one dispatch per convolution
   // Five 2x2 poolings' worth of activations, in two ping-pong buffers plus the four index sets
   // the decoder reads later.
   EXPECT_EQ(fused.activation_buffers(), 2 + 4);
-  RuntimeOptions unfused_options;
-  unfused_options.schedule = Schedule::LayerByLayer;
-  NetworkRuntime unfused(vkslam::test::context(), net, unfused_options);
+  NetworkRuntime unfused(vkslam::test::context(), net, quick_tile(Schedule::LayerByLayer));
   EXPECT_EQ(unfused.mode_sequence(), kSegNetModes);
   EXPECT_EQ(unfused.steps().size(), 36u);
 }
@@ -60,10 +70,8 @@ TEST(CnnSegNet, FusedAndLayerByLayerGiveIdenticalBits) {
   const Network net = build_segnet(options);
   std::mt19937 rng(options.seed);
   const std::vector<float> image = random_values(3 * 36 * 44, rng);
-  NetworkRuntime fused(vkslam::test::context(), net);
-  RuntimeOptions unfused_options;
-  unfused_options.schedule = Schedule::LayerByLayer;
-  NetworkRuntime unfused(vkslam::test::context(), net, unfused_options);
+  NetworkRuntime fused(vkslam::test::context(), net, quick_tile(Schedule::Fused));
+  NetworkRuntime unfused(vkslam::test::context(), net, quick_tile(Schedule::LayerByLayer));
   const auto a = test::run_gpu(fused, {image});
   const auto b = test::run_gpu(unfused, {image});
   const int out = net.outputs[0];
@@ -77,7 +85,8 @@ TEST(CnnSegNet, FusedAndLayerByLayerGiveIdenticalBits) {
 TEST(CnnSegNet, EveryLayerMatchesTheCpuReference) {
   const SegNetOptions options = small_segnet();
   std::mt19937 rng(options.seed);
-  test::check_every_layer(build_segnet(options), {random_values(3 * 36 * 44, rng)});
+  test::check_every_layer(build_segnet(options), {random_values(3 * 36 * 44, rng)},
+                          quick_tile(Schedule::LayerByLayer));
 }
 
 TEST(CnnSegNet, BadModeSequencesAreErrors) {
