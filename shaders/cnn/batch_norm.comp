@@ -13,7 +13,8 @@ layout(std430, binding = 1) readonly buffer Affine { float affine[]; };  // a[C]
 layout(std430, binding = 2) writeonly buffer Output { float output_values[]; };
 
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);
+  const int i = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x +
+                    gl_GlobalInvocationID.x);  // rows of the grid past 65535 groups
   if (i >= C * PLANE) return;
   const int c = i / PLANE;
   output_values[i] = cnn_activate(ACT, fma(input_values[i], affine[c], affine[C + c]));

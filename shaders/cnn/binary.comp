@@ -18,7 +18,8 @@ layout(std430, binding = 1) readonly buffer B { float b[]; };
 layout(std430, binding = 2) writeonly buffer Output { float output_values[]; };
 
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);
+  const int i = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x +
+                    gl_GlobalInvocationID.x);  // rows of the grid past 65535 groups
   if (i >= C * H * W) return;
   const int c = i / (H * W);
   const int y = (i / W) % H;

@@ -9,7 +9,8 @@ layout(std430, binding = 0) readonly buffer Input { float input_values[]; };
 layout(std430, binding = 1) buffer Output { float output_values[]; };
 
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);
+  const int i = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x +
+                    gl_GlobalInvocationID.x);  // rows of the grid past 65535 groups
   if (i >= COUNT) return;
   output_values[OFFSET + i] = input_values[i];
 }

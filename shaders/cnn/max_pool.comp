@@ -23,7 +23,8 @@ layout(std430, binding = 1) writeonly buffer Output { float output_values[]; };
 layout(std430, binding = 2) writeonly buffer Indices { float indices[]; };
 
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);
+  const int i = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x +
+                    gl_GlobalInvocationID.x);  // rows of the grid past 65535 groups
   if (i >= C * OH * OW) return;
   const int c = i / (OH * OW);
   const int oy = (i / OW) % OH;

@@ -29,7 +29,8 @@ ivec2 windows(int y, int K, int S, int P, int n) {
 }
 
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);
+  const int i = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x +
+                    gl_GlobalInvocationID.x);  // rows of the grid past 65535 groups
   if (i >= C * UH * UW) return;
   const int c = i / (UH * UW);
   const int at = i % (UH * UW);

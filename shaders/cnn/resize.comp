@@ -57,7 +57,8 @@ void bilinear_source(int x, int n_in, int n_out, out int i0, out int i1, out flo
 }
 
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);
+  const int i = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x +
+                    gl_GlobalInvocationID.x);  // rows of the grid past 65535 groups
   if (i >= C * OH * OW) return;
   const int c = i / (OH * OW);
   const int oy = (i / OW) % OH;

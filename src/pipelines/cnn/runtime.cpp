@@ -10,7 +10,8 @@
 namespace vkslam::cnn {
 namespace {
 
-constexpr std::uint32_t kLocal = 64;  // invocations a workgroup (8 lanes x 8 on lavapipe)
+constexpr std::uint32_t kLocal = 64;        // invocations a workgroup (8 lanes x 8 on lavapipe)
+constexpr std::uint32_t kGridWidth = 4096;  // workgroups along x before the grid wraps
 
 std::size_t tensor_bytes(const Tensor& t) {
   return static_cast<std::size_t>(t.shape.elements()) * sizeof(float);
@@ -470,8 +471,12 @@ void NetworkRuntime::add_layer_step(const Step& step) {
   const Layer& layer = network_.layers[step.layers[0]];
   const Tensor& x = network_.tensors[layer.inputs[0]];
   const Tensor& y = network_.tensors[layer.outputs[0]];
+  // One invocation an element; past kGridWidth workgroups the grid wraps into rows (the
+  // shaders index y * width + x), as devices allow only 65535 groups along an axis.
   const auto items = [](std::int64_t n) {
-    return vk::Groups{vk::groups_for(static_cast<std::uint32_t>(n), kLocal), 1, 1};
+    const std::uint32_t groups = vk::groups_for(static_cast<std::uint32_t>(n), kLocal);
+    return groups <= kGridWidth ? vk::Groups{groups, 1, 1}
+                                : vk::Groups{kGridWidth, vk::groups_for(groups, kGridWidth), 1};
   };
   const auto constant = [&](const std::string& what,
                             const std::vector<float>& values) -> vk::Buffer& {

@@ -210,6 +210,15 @@ TEST(CnnOps, FullyConnectedArgMaxBatchNormActivations) {
   }
 }
 
+// More elements than 65535 workgroups of 64 cover along one axis: the grid wraps into rows.
+TEST(CnnOps, LargeTensorsWrapTheGrid) {
+  std::mt19937 rng = fresh_rng();
+  Layer act;
+  act.type = OpType::Activation;
+  act.activation = Activation::Relu6;
+  check_every_layer(one_layer(act, {{1, 17, 512, 512}}, {}), {random_values(17 * 512 * 512, rng)});
+}
+
 TEST(CnnOps, WrongInputSizeIsAnError) {
   Layer act;
   act.type = OpType::Activation;
