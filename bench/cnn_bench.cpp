@@ -79,7 +79,7 @@ void BM_CnnConv(benchmark::State& state) {
   state.counters["gflops"] = runtime.steps()[0].flops / (gpu_ms * 1e6);
 }
 BENCHMARK(BM_CnnConv)
-    ->ArgsProduct({{4, 8, 16}, {1, 2, 4}})
+    ->ArgsProduct({{4, 8, 16, 32}, {1, 2, 4, 8, 16}})
     ->Iterations(3)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

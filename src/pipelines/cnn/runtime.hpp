@@ -42,9 +42,9 @@ struct RuntimeOptions {
   // can be read back after a run (tests compare each layer with the CPU reference).
   bool keep_all_tensors = false;
   // The register tile of the convolution: output channels x pixels per invocation (bench/
-  // cnn_bench.cpp's BM_CnnConv measures the choices; 16 x 4 was fastest on lavapipe).
-  int conv_channel_tile = 16;
-  int conv_pixel_tile = 4;
+  // cnn_bench.cpp's BM_CnnConv measures the choices).
+  int conv_channel_tile = 32;
+  int conv_pixel_tile = 8;
 };
 
 // One dispatch of the graph: a layer, or a convolution fused with its pooling and unpooling.
