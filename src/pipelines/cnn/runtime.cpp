@@ -10,7 +10,8 @@
 namespace vkslam::cnn {
 namespace {
 
-constexpr std::uint32_t kLocal = 64;  // invocations a workgroup (8 lanes x 8 on lavapipe)
+constexpr std::uint32_t kLocal = 64;        // invocations a workgroup (8 lanes x 8 on lavapipe)
+constexpr std::uint32_t kGridWidth = 4096;  // workgroups along x before the grid wraps
 
 std::size_t tensor_bytes(const Tensor& t) {
   return static_cast<std::size_t>(t.shape.elements()) * sizeof(float);
@@ -364,7 +365,8 @@ void NetworkRuntime::add_conv_step(const Step& step) {
 
   // Packed weights and bias (cnn_conv.glsl gives the layout), zero past each group's channels.
   const std::size_t total_blocks = std::size_t(groups) * blocks;
-  std::vector<float> packed(total_blocks * kh * kw * icg * oct, 0.0f);
+  const int ocs = (oct + 3) / 4 * 4;  // the vec4-padded channel stride of the packing
+  std::vector<float> packed(total_blocks * kh * kw * icg * ocs, 0.0f);
   std::vector<float> bias(total_blocks * oct, 0.0f);
   const bool has_bias = conv.inputs.size() > 2;
   for (int g = 0; g < groups; ++g) {
@@ -380,7 +382,7 @@ void NetworkRuntime::add_conv_step(const Step& step) {
         for (int ky = 0; ky < kh; ++ky) {
           for (int kx = 0; kx < kw; ++kx) {
             for (int ic = 0; ic < icg; ++ic) {
-              packed[((((block * kh + ky) * kw + kx) * icg + ic) * oct) + o] =
+              packed[((((block * kh + ky) * kw + kx) * icg + ic) * ocs) + o] =
                   w.data[((std::size_t(oc) * icg + ic) * kh + ky) * kw + kx];
             }
           }
@@ -469,8 +471,12 @@ void NetworkRuntime::add_layer_step(const Step& step) {
   const Layer& layer = network_.layers[step.layers[0]];
   const Tensor& x = network_.tensors[layer.inputs[0]];
   const Tensor& y = network_.tensors[layer.outputs[0]];
+  // One invocation an element; past kGridWidth workgroups the grid wraps into rows (the
+  // shaders index y * width + x), as devices allow only 65535 groups along an axis.
   const auto items = [](std::int64_t n) {
-    return vk::Groups{vk::groups_for(static_cast<std::uint32_t>(n), kLocal), 1, 1};
+    const std::uint32_t groups = vk::groups_for(static_cast<std::uint32_t>(n), kLocal);
+    return groups <= kGridWidth ? vk::Groups{groups, 1, 1}
+                                : vk::Groups{kGridWidth, vk::groups_for(groups, kGridWidth), 1};
   };
   const auto constant = [&](const std::string& what,
                             const std::vector<float>& values) -> vk::Buffer& {

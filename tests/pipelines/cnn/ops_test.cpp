@@ -50,7 +50,7 @@ TEST(CnnOps, ConvolutionAnyGeometry) {
     if (trial % 4 != 3)
       constants.push_back(random_constant("b", {1, c_out, 1, 1}, rng));
     RuntimeOptions options;
-    options.conv_channel_tile = trial % 2 ? 8 : 4;
+    options.conv_channel_tile = trial % 3 == 0 ? 16 : (trial % 2 ? 8 : 4);
     options.conv_pixel_tile = 1 + trial % 4;
     SCOPED_TRACE("trial " + std::to_string(trial) + ": " + std::to_string(c_in) + "->" +
                  std::to_string(c_out) + " g" + std::to_string(conv.groups) + " k" +
@@ -208,6 +208,15 @@ TEST(CnnOps, FullyConnectedArgMaxBatchNormActivations) {
       v *= 8;  // past ReLU6's and hard-swish's knees
     check_every_layer(one_layer(act, {{1, 3, 8, 8}}, {}), {x});
   }
+}
+
+// More elements than 65535 workgroups of 64 cover along one axis: the grid wraps into rows.
+TEST(CnnOps, LargeTensorsWrapTheGrid) {
+  std::mt19937 rng = fresh_rng();
+  Layer act;
+  act.type = OpType::Activation;
+  act.activation = Activation::Relu6;
+  check_every_layer(one_layer(act, {{1, 17, 512, 512}}, {}), {random_values(17 * 512 * 512, rng)});
 }
 
 TEST(CnnOps, WrongInputSizeIsAnError) {
