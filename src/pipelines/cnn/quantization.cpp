@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "pipelines/cnn/reference.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
 
@@ -387,6 +388,21 @@ QuantizedNetwork quantize_with_fractions(const Network& prepared,
     }
   }
   return q;
+}
+
+Fp32Forward cpu_fp32_forward() {
+  return [](const Network& network, const std::vector<std::vector<float>>& inputs) {
+    std::vector<HostTensor> host;
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      host.push_back({network.tensors[network.inputs.at(i)].shape,
+                      std::vector<double>(inputs[i].begin(), inputs[i].end())});
+    }
+    std::vector<std::vector<float>> values;
+    for (const HostTensor& tensor : run_reference(network, host)) {
+      values.emplace_back(tensor.data.begin(), tensor.data.end());
+    }
+    return values;
+  };
 }
 
 QuantizedNetwork calibrate(const Network& network,

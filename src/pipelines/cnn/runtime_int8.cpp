@@ -149,9 +149,19 @@ void Int8Runtime::build(Int8Schedule schedule) {
       absorbed[layer_index(net, next)] = true;
     }
   }
+  // Only tensors some layer writes (folding leaves the old convolution outputs unused).
+  std::vector<bool> produced(net.tensors.size(), false);
+  for (int t : net.inputs) {
+    produced[t] = true;
+  }
+  for (const Layer& layer : net.layers) {
+    for (int t : layer.outputs) {
+      produced[t] = true;
+    }
+  }
   for (std::size_t t = 0; t < net.tensors.size(); ++t) {
     const Tensor& tensor = net.tensors[t];
-    if (tensor.constant || on_chip[t]) {
+    if (tensor.constant || on_chip[t] || !produced[t]) {
       continue;
     }
     const std::size_t bytes = network_.index_tensor[t]
