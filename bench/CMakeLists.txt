@@ -2,7 +2,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(bench_sources)
   add_executable(vkslam_bench ${bench_sources})
   target_link_libraries(vkslam_bench PRIVATE vkslam_synth vkslam_kfusion vkslam_datasets
-                        vkslam_orb benchmark::benchmark)
+                        vkslam_orb vkslam_cnn benchmark::benchmark)
   # OpenCV's TSDF volume (opencv2/rgbd, Debian's libopencv-contrib-dev) as the peer of
   # KinectFusion's integrate and raycast, where installed.
   if(TARGET opencv_rgbd)

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "pipelines/cnn/reference.hpp"
+#include "pipelines/cnn/runtime.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
 
@@ -400,6 +402,41 @@ Fp32Forward cpu_fp32_forward() {
     std::vector<std::vector<float>> values;
     for (const HostTensor& tensor : run_reference(network, host)) {
       values.emplace_back(tensor.data.begin(), tensor.data.end());
+    }
+    return values;
+  };
+}
+
+Fp32Forward gpu_fp32_forward(vk::Context& context) {
+  struct Cache {
+    const Network* network = nullptr;
+    std::string name;
+    std::size_t tensors = 0;
+    std::unique_ptr<NetworkRuntime> runtime;
+  };
+  auto cache = std::make_shared<Cache>();
+  return [&context, cache](const Network& network, const std::vector<std::vector<float>>& inputs) {
+    if (!cache->runtime || cache->network != &network || cache->name != network.name ||
+        cache->tensors != network.tensors.size()) {
+      RuntimeOptions options;
+      options.schedule = Schedule::LayerByLayer;
+      options.keep_all_tensors = true;
+      options.fold_batch_norm = false;  // keep the tensors indexed as the caller's network
+      cache->runtime = std::make_unique<NetworkRuntime>(context, network, options);
+      cache->network = &network;
+      cache->name = network.name;
+      cache->tensors = network.tensors.size();
+    }
+    NetworkRuntime& runtime = *cache->runtime;
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      runtime.set_input(i, inputs[i]);
+    }
+    runtime.run();
+    std::vector<std::vector<float>> values(network.tensors.size());
+    for (std::size_t t = 0; t < values.size(); ++t) {
+      if (!network.tensors[t].constant && runtime.readable(static_cast<int>(t))) {
+        values[t] = runtime.read(static_cast<int>(t));
+      }
     }
     return values;
   };

@@ -37,6 +37,10 @@
 
 #include "pipelines/cnn/network.hpp"
 
+namespace vkslam::vk {
+class Context;
+}
+
 namespace vkslam::cnn {
 
 constexpr int kInt8Max = 127;
@@ -103,8 +107,11 @@ QuantizedNetwork quantize_with_fractions(const Network& prepared,
 // Computes every tensor of a network in fp32 (the CPU reference), given its inputs.
 using Fp32Forward = std::function<std::vector<std::vector<float>>(
     const Network& network, const std::vector<std::vector<float>>& inputs)>;
-// The fp32 CPU reference of the runtime.
+// The fp32 CPU reference of the runtime (double precision; slow on SegNet-sized networks).
 Fp32Forward cpu_fp32_forward();
+// The fp32 GPU runtime, layer by layer with every tensor kept. It builds its graph on the first
+// call and reuses it while called with the same network.
+Fp32Forward gpu_fp32_forward(vk::Context& context);
 
 // Prepares, runs `forward` on every calibration input (one vector per network input, NCHW
 // float), and quantizes.

@@ -91,8 +91,7 @@ void expect_gpu_equals_cpu(Int8Runtime& runtime, const std::vector<std::vector<f
 }
 
 void expect_gpu_equals_cpu(const QuantizedNetwork& q, Int8Schedule schedule,
-                           const std::vector<std::vector<float>>& inputs,
-                           const std::string& what) {
+                           const std::vector<std::vector<float>>& inputs, const std::string& what) {
   Int8Runtime runtime(vkslam::test::context(), q, schedule);
   expect_gpu_equals_cpu(runtime, inputs, what);
 }
@@ -204,6 +203,19 @@ TEST(CnnInt8, CalibrationPicksEachTensorsFractionFromTheFp32Maximum) {
   // Input values reach 2.5: fraction 5 (2.5 * 32 = 80).
   EXPECT_EQ(q.fraction[q.network.inputs[0]], fraction_for_max(max_abs[q.network.inputs[0]], 16));
   EXPECT_LE(q.fraction[q.network.inputs[0]], 5);
+}
+
+TEST(CnnInt8, GpuFp32CalibrationChoosesTheFractionsOfTheCpuReference) {
+  std::mt19937 rng(41);
+  const Network net = test_networks::small_segnet(4, 3, 16, 16, rng);
+  std::vector<std::vector<std::vector<float>>> calibration;
+  for (int i = 0; i < 2; ++i) {
+    calibration.push_back(random_inputs(net, rng));
+  }
+  const QuantizedNetwork cpu = calibrate(net, calibration, cpu_fp32_forward());
+  const QuantizedNetwork gpu =
+      calibrate(net, calibration, gpu_fp32_forward(vkslam::test::context()));
+  EXPECT_EQ(gpu.fraction, cpu.fraction);
 }
 
 TEST(CnnInt8, PreparationFoldsBatchNormAndSplitsLookupActivations) {
