@@ -1,8 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
-// int8 average pooling (windowed or global): the int32 window sum divided by the count with
-// rounding half up; padding counts in the divisor when COUNT_PAD. One word an invocation.
+// int8 average pooling (windowed or global): the int32 window sum, shifted up to the output's
+// fraction length, divided by the count with rounding half up; padding counts in the divisor when COUNT_PAD. One word an invocation.
 #include "cnn_int8.glsl"
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int C = 1;
@@ -17,6 +17,7 @@ layout(constant_id = 8) const int SW = 1;
 layout(constant_id = 9) const int PT = 0;
 layout(constant_id = 10) const int PL = 0;
 layout(constant_id = 11) const int COUNT_PAD = 0;
+layout(constant_id = 12) const int SHIFT_UP = 0;  // f_out - f_in, 0..8
 layout(std430, binding = 0) readonly buffer Input { uint in_words[]; };
 layout(std430, binding = 1) writeonly buffer Output { uint out_words[]; };
 const int RW_IN = (W_IN + 3) / 4;
@@ -58,7 +59,7 @@ void main() {
         count += 1;
       }
     }
-    value[l] = clamp(divide_round(sum, max(count, 1)), -128, 127);
+    value[l] = clamp(divide_round(sum * (1 << SHIFT_UP), max(count, 1)), -128, 127);
   }
   out_words[id] = pack_i8(value);
 }

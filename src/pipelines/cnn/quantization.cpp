@@ -198,8 +198,6 @@ bool keeps_input_fraction(OpType type) {
   switch (type) {
     case OpType::MaxPool:
     case OpType::MaxUnpool:
-    case OpType::AveragePool:
-    case OpType::GlobalAveragePool:
     case OpType::Resize:
       return true;
     default:
@@ -264,7 +262,7 @@ Network prepare_for_int8(const Network& network) {
 }
 
 void accumulate_calibration(const Network& prepared, const std::vector<std::vector<float>>& values,
-                            CalibrationStats& stats) {
+                            CalibrationStats& stats, double quantile) {
   if (values.size() != prepared.tensors.size()) {
     throw Error("int8 calibration: the fp32 run gave " + std::to_string(values.size()) +
                 " tensors, the network has " + std::to_string(prepared.tensors.size()));
@@ -274,9 +272,25 @@ void accumulate_calibration(const Network& prepared, const std::vector<std::vect
     if (prepared.tensors[t].constant) {
       continue;
     }
-    for (float v : values[t]) {
-      stats.max_abs[t] = std::max(stats.max_abs[t], std::abs(static_cast<double>(v)));
+    if (values[t].empty()) {
+      continue;
     }
+    double range = 0;
+    if (quantile >= 1.0) {
+      for (float v : values[t]) {
+        range = std::max(range, std::abs(static_cast<double>(v)));
+      }
+    } else {
+      std::vector<float> magnitude(values[t].size());
+      std::transform(values[t].begin(), values[t].end(), magnitude.begin(),
+                     [](float v) { return std::abs(v); });
+      const auto k = static_cast<std::size_t>(std::clamp(quantile, 0.0, 1.0) *
+                                              static_cast<double>(magnitude.size() - 1));
+      std::nth_element(magnitude.begin(), magnitude.begin() + static_cast<std::ptrdiff_t>(k),
+                       magnitude.end());
+      range = magnitude[k];
+    }
+    stats.max_abs[t] = std::max(stats.max_abs[t], range);
   }
   ++stats.images;
 }
@@ -325,6 +339,14 @@ QuantizedNetwork quantize_with_fractions(const Network& prepared,
       q.fraction[out] = 0;
     } else if (keeps_input_fraction(layer.type)) {
       q.fraction[out] = q.fraction[layer.inputs[0]];
+    } else if (layer.type == OpType::AveragePool || layer.type == OpType::GlobalAveragePool) {
+      // At least the input's fraction, at most 8 more, and 2 count 128 2^d < 2^31 (int32).
+      const Shape& in = prepared.tensors[layer.inputs[0]].shape;
+      const int count =
+          layer.type == OpType::GlobalAveragePool ? in.h * in.w : layer.kernel_h * layer.kernel_w;
+      const int most = std::min(8, 22 - static_cast<int>(std::ceil(std::log2(count))));
+      const int f_in = q.fraction[layer.inputs[0]];
+      q.fraction[out] = std::clamp(q.fraction[out], f_in, f_in + std::max(most, 0));
     } else if (layer.type == OpType::Concat) {
       int f = kMaxActivationFraction;
       for (int input : layer.inputs) {
@@ -355,6 +377,11 @@ QuantizedNetwork quantize_with_fractions(const Network& prepared,
         break;
       }
       case OpType::Add: {
+        if (prepared.tensors[layer.inputs[1]].constant ||
+            prepared.tensors[layer.inputs[0]].constant) {
+          throw Error("int8 quantization: layer '" + layer.name +
+                      "' (Add) has a constant operand, which the int8 path does not take");
+        }
         const int fa = q.fraction[layer.inputs[0]];
         const int fb = q.fraction[layer.inputs[1]];
         const int aligned = std::max(fa, fb);
@@ -367,7 +394,16 @@ QuantizedNetwork quantize_with_fractions(const Network& prepared,
         break;
       }
       case OpType::Mul:
+        if (prepared.tensors[layer.inputs[1]].constant ||
+            prepared.tensors[layer.inputs[0]].constant) {
+          throw Error("int8 quantization: layer '" + layer.name +
+                      "' (Mul) has a constant operand, which the int8 path does not take");
+        }
         ql.shift = {q.fraction[layer.inputs[0]] + q.fraction[layer.inputs[1]] - f_out};
+        break;
+      case OpType::AveragePool:
+      case OpType::GlobalAveragePool:
+        ql.shift = {f_out - q.fraction[layer.inputs[0]]};  // the sum's left shift, 0..8
         break;
       case OpType::Concat:
         for (int input : layer.inputs) {
@@ -451,7 +487,7 @@ QuantizedNetwork calibrate(const Network& network,
   const Network prepared = prepare_for_int8(network);
   CalibrationStats stats;
   for (const auto& inputs : calibration_inputs) {
-    accumulate_calibration(prepared, forward(prepared, inputs), stats);
+    accumulate_calibration(prepared, forward(prepared, inputs), stats, options.activation_quantile);
   }
   return quantize(prepared, stats, options);
 }

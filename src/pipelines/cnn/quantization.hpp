@@ -7,10 +7,11 @@
 //     an Activation layer of its own, so that the pre-activation tensor gets a fraction length.
 //  2. Every activation tensor gets one fraction length f (value = q * 2^-f, q an int8), chosen on
 //     calibration images from the fp32 run: f = floor(log2(127 / max|x|)), eq. 1 with the sign
-//     bit taken out of the N = 8 bits (see fraction_for_max). Pooling, unpooling, nearest and
-//     bilinear resize, average pooling and concatenation keep their input's fraction length
-//     (concatenation the smallest of its inputs'); the output fraction length of a layer is the
-//     input fraction length of the next.
+//     bit taken out of the N = 8 bits (see fraction_for_max); optionally a quantile of |x| in
+//     place of the max. Max pooling, unpooling and resize keep their input's fraction length,
+//     concatenation the smallest of its inputs', average pooling at least its input's (up to 8
+//     more, as calibrated: an average spans less than its input); the output fraction length of
+//     a layer is the input fraction length of the next.
 //  3. The filters (output channels) of each convolution are grouped by their value distribution:
 //     each filter's own eq. 1 fraction from its max|w|; filters with the same fraction form a
 //     group; while there are more than max_filter_groups groups, the two neighbouring groups
@@ -54,6 +55,10 @@ constexpr std::int32_t kMaxBias = 1 << 30;
 
 struct QuantizationOptions {
   int max_filter_groups = 4;
+  // The activation range eq. 1 sees: the max |x| over the calibration set (1.0, the seed's rule)
+  // or, per calibration image, this quantile of |x| (the largest over the images), which keeps
+  // rare outliers from costing every other value its precision.
+  double activation_quantile = 1.0;
 };
 
 // The seed's eq. 1 for a signed 8-bit number: the largest f with max_abs * 2^f <= 127 (eq. 1's
@@ -86,14 +91,14 @@ struct QuantizedNetwork {
 // Step 1 above. The result has its shapes inferred.
 Network prepare_for_int8(const Network& network);
 
-// Per tensor max |x| over calibration runs.
+// Per tensor, the largest over the calibration runs of the `quantile` of |x| (1.0: max |x|).
 struct CalibrationStats {
   std::vector<double> max_abs;
   int images = 0;
 };
 // Adds one fp32 run of the prepared network (every tensor's values, indexed like its tensors).
 void accumulate_calibration(const Network& prepared, const std::vector<std::vector<float>>& values,
-                            CalibrationStats& stats);
+                            CalibrationStats& stats, double quantile = 1.0);
 
 // Steps 2-5 from the calibration statistics.
 QuantizedNetwork quantize(const Network& prepared, const CalibrationStats& stats,

@@ -290,7 +290,9 @@ void max_unpool(const QuantizedNetwork& qn, const Layer& layer, Int8Values& v) {
   }
 }
 
-void average_pool(const QuantizedNetwork& qn, const Layer& layer, Int8Values& v) {
+void average_pool(const QuantizedNetwork& qn, const Layer& layer, const QuantizedLayer& ql,
+                  Int8Values& v) {
+  const int shift = ql.shift.empty() ? 0 : ql.shift[0];
   const Plane in = plane_of(qn.network, layer.inputs[0]);
   const Plane out = plane_of(qn.network, layer.outputs[0]);
   const bool global = layer.type == OpType::GlobalAveragePool;
@@ -321,7 +323,7 @@ void average_pool(const QuantizedNetwork& qn, const Layer& layer, Int8Values& v)
           }
         }
         y[(static_cast<std::size_t>(c) * out.h + oy) * out.w + ox] =
-            saturate_int8(divide_round(sum, std::max(count, 1)));
+            saturate_int8(divide_round(sum * (1 << shift), std::max(count, 1)));
       }
     }
   }
@@ -436,7 +438,7 @@ void reference_int8_layer(const QuantizedNetwork& qn, std::size_t index, Int8Val
       return max_unpool(qn, layer, v);
     case OpType::AveragePool:
     case OpType::GlobalAveragePool:
-      return average_pool(qn, layer, v);
+      return average_pool(qn, layer, ql, v);
     case OpType::Resize:
       return resize(qn, layer, v);
     case OpType::Add:

@@ -13,7 +13,8 @@
 //  MaxPool                    int8 max, indices y * W + x of the first maximum (padding skipped)
 //  MaxUnpool                  an input's value lands at its index when the index lies within
 //                             its own pooling window; later inputs win; zero elsewhere
-//  AveragePool, GlobalAveragePool  int32 sum divided by the count, rounding half up
+//  AveragePool, GlobalAveragePool  int32 sum shifted up to the output's fraction length,
+//                             divided by the count, rounding half up
 //  Resize                     nearest: a copy; bilinear: weights in Q11 per axis, the sum
 //                             shifted by 22 with rounding half up
 //  Add                        both inputs shifted up to the larger fraction length, added,

@@ -388,6 +388,7 @@ void Int8Runtime::add_layer(std::size_t l) {
       desc.spec.set(7, global ? 1 : layer.stride_h).set(8, global ? 1 : layer.stride_w);
       desc.spec.set(9, global ? 0 : layer.pad_top).set(10, global ? 0 : layer.pad_left);
       desc.spec.set(11, !global && layer.count_include_pad ? 1 : 0);
+      desc.spec.set(12, ql.shift.empty() ? 0 : ql.shift[0]);
       graph_.dispatch(name, new_kernel(std::move(desc)), groups_of(out_words))
           .read(0, input)
           .write(1, output);
