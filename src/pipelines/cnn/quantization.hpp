@@ -55,10 +55,12 @@ constexpr std::int32_t kMaxBias = 1 << 30;
 
 struct QuantizationOptions {
   int max_filter_groups = 4;
-  // The activation range eq. 1 sees: the max |x| over the calibration set (1.0, the seed's rule)
-  // or, per calibration image, this quantile of |x| (the largest over the images), which keeps
-  // rare outliers from costing every other value its precision.
-  double activation_quantile = 1.0;
+  // The activation range eq. 1 sees: per calibration image this quantile of |x|, the largest
+  // over the images; 1.0 is the max |x|, the seed's rule as written. The default 0.999 keeps
+  // rare outliers from costing every other value its precision: on MediaPipe's selfie
+  // segmentation the max rule leaves 89% of astronaut.png's mask pixels agreeing with fp32,
+  // 0.999 98.6% (docs/benchmarks.md).
+  double activation_quantile = 0.999;
 };
 
 // The seed's eq. 1 for a signed 8-bit number: the largest f with max_abs * 2^f <= 127 (eq. 1's

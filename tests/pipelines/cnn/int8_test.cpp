@@ -187,7 +187,9 @@ TEST(CnnInt8, CalibrationPicksEachTensorsFractionFromTheFp32Maximum) {
   for (int i = 0; i < 3; ++i) {
     calibration.push_back(random_inputs(net, rng, 0.5f + i));
   }
-  const QuantizedNetwork q = calibrate(net, calibration, cpu_fp32_forward());
+  QuantizationOptions seed_rule;
+  seed_rule.activation_quantile = 1.0;
+  const QuantizedNetwork q = calibrate(net, calibration, cpu_fp32_forward(), seed_rule);
   std::vector<double> max_abs(q.network.tensors.size(), 0.0);
   for (const auto& inputs : calibration) {
     const auto values = cpu_fp32_forward()(q.network, inputs);
@@ -203,6 +205,23 @@ TEST(CnnInt8, CalibrationPicksEachTensorsFractionFromTheFp32Maximum) {
   // Input values reach 2.5: fraction 5 (2.5 * 32 = 80).
   EXPECT_EQ(q.fraction[q.network.inputs[0]], fraction_for_max(max_abs[q.network.inputs[0]], 16));
   EXPECT_LE(q.fraction[q.network.inputs[0]], 5);
+}
+
+TEST(CnnInt8, QuantileCalibrationIgnoresRareOutliers) {
+  // 4 outliers of 50 among 10000 values near 1: the 0.999 quantile sees the 1s, max the 50s.
+  Network net;
+  net.name = "outliers";
+  net.inputs = {net.add_tensor({"x", {1, 1, 100, 100}, {}, false})};
+  std::vector<float> values(10000, 1.0f);
+  for (int i = 0; i < 4; ++i) {
+    values[i * 2500] = 50.0f;
+  }
+  infer_shapes(net);
+  CalibrationStats by_max, by_quantile;
+  accumulate_calibration(net, {values}, by_max, 1.0);
+  accumulate_calibration(net, {values}, by_quantile, 0.999);
+  EXPECT_EQ(by_max.max_abs[0], 50.0);
+  EXPECT_EQ(by_quantile.max_abs[0], 1.0);
 }
 
 TEST(CnnInt8, GpuFp32CalibrationChoosesTheFractionsOfTheCpuReference) {
