@@ -15,6 +15,7 @@
 #include "pipelines/cnn/reference.hpp"
 #include "pipelines/cnn/reference_int8.hpp"
 #include "pipelines/cnn/runtime_int8.hpp"
+#include "pipelines/cnn/segnet.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
@@ -459,6 +460,26 @@ TEST(CnnInt8, FusedModesEqualUnfusedAndTheCpuReference) {
   }
 }
 
+TEST(CnnInt8, SegNetRunsTheSeedsModeSequenceInInt8WithTheBitsOfTheUnfusedRun) {
+  SegNetOptions options;
+  options.height = 32;
+  options.width = 32;
+  options.classes = 5;
+  options.channel_divisor = 16;
+  const Network net = build_segnet(options);
+  std::mt19937 rng(43);
+  const QuantizedNetwork q = calibrated(net, rng);
+  Int8Runtime fused(vkslam::test::context(), q, Int8Schedule::Fused);
+  std::string modes;
+  for (const auto& m : fused.conv_modes()) {
+    modes += (modes.empty() ? "" : "-") + m;
+  }
+  EXPECT_EQ(modes, kSegNetModes);
+  const auto inputs = random_inputs(net, rng);
+  expect_gpu_equals_cpu(fused, inputs, "SegNet fused");
+  expect_gpu_equals_cpu(q, Int8Schedule::Unfused, inputs, "SegNet unfused");
+}
+
 TEST(CnnInt8, Int8FollowsFp32) {
   // Calibrated on the same distribution, the dequantized int8 logits stay close to fp32 on
   // average. (Not at every pixel: where int8 rounding flips a pooling index near a tie, the
@@ -478,11 +499,19 @@ TEST(CnnInt8, Int8FollowsFp32) {
     sum_err += std::abs(double(deq[i]) - fp32[logits][i]);
   }
   EXPECT_LT(sum_err / deq.size(), 0.06 * max_abs) << "max |x| " << max_abs;
-  // The first convolution sees no index flips: within two output steps everywhere.
+  // The first convolution sees no index flips: within two output steps everywhere but where
+  // the value lies beyond the calibrated range (the 0.999 quantile) and saturates.
   const int first = q.network.layers[0].outputs[0];
   const auto deq1 = dequantize_values(v.q[first], q.fraction[first]);
+  const double step = std::ldexp(1.0, -q.fraction[first]);
   for (std::size_t i = 0; i < deq1.size(); ++i) {
-    ASSERT_NEAR(deq1[i], fp32[first][i], std::ldexp(2.0, -q.fraction[first]));
+    if (v.q[first][i] == 127) {
+      ASSERT_GE(fp32[first][i], deq1[i] - step);
+    } else if (v.q[first][i] == -128) {
+      ASSERT_LE(fp32[first][i], deq1[i] + step);
+    } else {
+      ASSERT_NEAR(deq1[i], fp32[first][i], 2 * step);
+    }
   }
 }
 
