@@ -5,8 +5,11 @@
 // (timestamps), gops (2 x multiply-adds / gpu time).
 //
 // BM_SegNetPrecision/<height>/<width>/<int8>: SegNet (random weights, 21 classes), fused mode
-// schedule, fp32 (0) or int8 (1, calibrated on 2 random images). Counters: gpu_ms, wall_ms
-// (upload, run, download of the class map / logits).
+// schedule, fp32 (0) or int8 (1, calibrated on 2 other random images through the fp32 GPU
+// runtime). Counters: gpu_ms, wall_ms (upload, run, download of the logits), and for int8
+// argmax_agreement: the share of pixels whose class (argmax of the logits) is fp32's on the same
+// random image. With random weights that says how far int8 rounding moves the logits relative
+// to their gaps, not how well a trained SegNet survives int8.
 // Run:
 //   build/bin/vkslam_bench --benchmark_filter=Precision
 #include <benchmark/benchmark.h>
@@ -82,29 +85,53 @@ void time_runs(benchmark::State& state, Run&& run, vk::Graph& graph) {
   state.counters["wall_ms"] = wall_ms / n;
 }
 
+// The class of each pixel from NCHW logits.
+std::vector<int> argmax(const std::vector<float>& logits, const cnn::Shape& shape) {
+  const std::size_t plane = static_cast<std::size_t>(shape.h) * shape.w;
+  std::vector<int> classes(plane, 0);
+  for (std::size_t p = 0; p < plane; ++p) {
+    for (int c = 1; c < shape.c; ++c) {
+      if (logits[c * plane + p] > logits[classes[p] * plane + p]) {
+        classes[p] = c;
+      }
+    }
+  }
+  return classes;
+}
+
 void run_precision(benchmark::State& state, const cnn::Network& net, bool int8, double flops) {
   cnn::Network shaped = net;
   cnn::infer_shapes(shaped);
   const auto input = random_image(shaped.tensors[shaped.inputs[0]].shape.elements(), 7);
+  cnn::NetworkRuntime fp32(int8_context(), net);
+  const auto run_fp32 = [&] {
+    fp32.set_input(0, input);
+    fp32.run();
+    return fp32.read_output();
+  };
   if (int8) {
     std::vector<std::vector<std::vector<float>>> calibration{
         {random_image(static_cast<std::int64_t>(input.size()), 11)},
         {random_image(static_cast<std::int64_t>(input.size()), 12)}};
-    cnn::Int8Runtime runtime(int8_context(),
-                             cnn::calibrate(net, calibration, cnn::cpu_fp32_forward()),
-                             cnn::Int8Schedule::Fused);
+    cnn::Int8Runtime runtime(
+        int8_context(), cnn::calibrate(net, calibration, cnn::gpu_fp32_forward(int8_context())),
+        cnn::Int8Schedule::Fused);
+    std::vector<float> logits;
     time_runs(
-        state, [&] { benchmark::DoNotOptimize(runtime.run({input})); }, runtime.graph());
+        state, [&] { logits = runtime.run({input})[0]; }, runtime.graph());
+    // int8 against fp32 on the same input: the share of pixels with the same class.
+    const cnn::Shape out = shaped.tensors[shaped.outputs[0]].shape;
+    const auto want = argmax(run_fp32(), out);
+    const auto got = argmax(logits, out);
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      same += want[i] == got[i];
+    }
+    state.counters["argmax_agreement"] =
+        static_cast<double>(same) / static_cast<double>(want.size());
   } else {
-    cnn::NetworkRuntime runtime(int8_context(), net);
     time_runs(
-        state,
-        [&] {
-          runtime.set_input(0, input);
-          runtime.run();
-          benchmark::DoNotOptimize(runtime.read_output());
-        },
-        runtime.graph());
+        state, [&] { benchmark::DoNotOptimize(run_fp32()); }, fp32.graph());
   }
   state.counters["gops"] = flops / (state.counters["gpu_ms"] * 1e6);
   state.SetLabel(int8 ? "int8" : "fp32");
@@ -142,7 +169,7 @@ void BM_SegNetPrecision(benchmark::State& state) {
 BENCHMARK(BM_SegNetPrecision)
     ->Args({224, 224, 0})
     ->Args({224, 224, 1})
-    ->Iterations(3)
+    ->Iterations(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 #endif
