@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent throughout: the folder libraries are linked into the shared libvkslam and
+# the Python module as well as into the executables.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
@@ -15,10 +18,14 @@ if(VKSLAM_WERROR)
   add_compile_options(-Werror)
 endif()
 
-# Every executable lands in build/bin and every shader in build/share/vkslam/shaders: the same
-# layout as an installed prefix, so the runtime finds shaders relative to the executable.
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(VKSLAM_SHADER_OUTPUT_DIR ${CMAKE_BINARY_DIR}/share/vkslam/shaders)
+# The build tree has the layout of an installed prefix: executables in build/bin, libvkslam in
+# build/lib, shaders in build/share/vkslam/shaders, so the runtime finds the shaders relative to
+# the binary that holds its code (the executable or libvkslam) in both.
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
+set(VKSLAM_SHADER_SUBDIR ${CMAKE_INSTALL_DATADIR}/vkslam/shaders)
+set(VKSLAM_SHADER_OUTPUT_DIR ${CMAKE_BINARY_DIR}/${VKSLAM_SHADER_SUBDIR})
 
 find_package(Vulkan REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d)
@@ -33,6 +40,8 @@ include(cmake/Shaders.cmake)
 add_subdirectory(shaders)
 add_subdirectory(src)
 add_subdirectory(tools/offscreen_render)
+add_subdirectory(python)
+include(cmake/Install.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

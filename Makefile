@@ -5,7 +5,9 @@ BUILD_TYPE ?= RelWithDebInfo
 # Warnings are errors in CI (CI=true) and whenever WERROR=ON is given.
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all bootstrap configure build test demo bench format tidy clean
+.PHONY: all bootstrap configure build test demo bench install screenshot format tidy clean
+# Where `make install` puts bin/, lib/, include/, share/vkslam/shaders and the Python module.
+PREFIX ?= /usr/local
 
 all: build
 
@@ -23,6 +25,16 @@ test: build
 
 demo: build
 	$(BUILD)/bin/vkslam demo
+
+# libvkslam, its headers and CMake package, the CLI, the shaders and the Python module.
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+# docs/images/report.png: the default demo's report.html in headless chromium (checked as the
+# report test checks it).
+screenshot: build
+	$(BUILD)/bin/vkslam demo --out $(BUILD)/screenshot-demo
+	/usr/bin/python3 tests/report/report_browser_test.py $(BUILD)/screenshot-demo --screenshot docs/images/report.png
 
 bench: build
 	$(BUILD)/bin/vkslam_bench

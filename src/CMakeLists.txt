@@ -4,18 +4,24 @@ function(vkslam_library name dir)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
   if(sources)
     add_library(${name} STATIC ${sources})
-    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
     target_link_libraries(${name} PUBLIC ${ARGN})
   else()  # a header-only folder
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}/src)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
     target_link_libraries(${name} INTERFACE ${ARGN})
   endif()
 endfunction()
 
 set(src ${CMAKE_CURRENT_SOURCE_DIR})
 vkslam_library(vkslam_util ${src}/util nlohmann_json::nlohmann_json)
-vkslam_library(vkslam_vk ${src}/vk vkslam_util Vulkan::Vulkan)
+vkslam_library(vkslam_vk ${src}/vk vkslam_util Vulkan::Vulkan ${CMAKE_DL_LIBS})
+# Where the shaders lie relative to the binary holding the runtime (vk/kernel.cpp): an executable
+# in bin/ or libvkslam in lib/, in an installed prefix and in the build tree alike.
+file(RELATIVE_PATH bin_to_shaders /${CMAKE_INSTALL_BINDIR} /${VKSLAM_SHADER_SUBDIR})
+file(RELATIVE_PATH lib_to_shaders /${CMAKE_INSTALL_LIBDIR} /${VKSLAM_SHADER_SUBDIR})
+target_compile_definitions(vkslam_vk PRIVATE VKSLAM_BIN_TO_SHADERS="${bin_to_shaders}"
+                                             VKSLAM_LIB_TO_SHADERS="${lib_to_shaders}")
 vkslam_library(vkslam_fpga ${src}/fpga vkslam_util nlohmann_json::nlohmann_json)
 
 vkslam_library(vkslam_synth ${src}/pipelines/synth
@@ -43,3 +49,29 @@ add_executable(vkslam ${cli_sources})
 target_link_libraries(vkslam PRIVATE vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(vkslam vkslam_shaders)
+
+# libvkslam: the public API (include/vkslam, implemented in api/) as one shared library, the one
+# thing an outside project links (vkslam::vkslam). Shared so that it knows where it is installed
+# (vk/kernel.cpp finds the shaders from its own path) and so that the Python module and any
+# number of user binaries share one copy; the folder libraries above are linked into it whole
+# where used, and nothing of theirs is part of its interface. A new front type adds its header to
+# include/vkslam, its implementation to api/ and its folder library to the list below.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
+               ${PROJECT_BINARY_DIR}/include/vkslam/version.hpp @ONLY)
+file(GLOB api_sources CONFIGURE_DEPENDS ${src}/api/*.cpp)
+add_library(vkslam_library SHARED ${api_sources})
+add_library(vkslam::vkslam ALIAS vkslam_library)
+set_target_properties(vkslam_library PROPERTIES
+  OUTPUT_NAME vkslam EXPORT_NAME vkslam
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(vkslam_library PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(vkslam_library PRIVATE ${src})
+target_link_libraries(vkslam_library PUBLIC opencv_core
+                      PRIVATE vkslam_kfusion vkslam_orb vkslam_vk vkslam_util)
+target_compile_features(vkslam_library PUBLIC cxx_std_17)
+# Only the public API is exported: the folder libraries' symbols stay inside libvkslam.
+target_link_options(vkslam_library PRIVATE -Wl,--exclude-libs,ALL)
+add_dependencies(vkslam_library vkslam_shaders)

@@ -46,6 +46,9 @@ if(TARGET vkslam_test_vulkan)
   vkslam_add_test_folder(orb pipelines/orb vkslam_test_vulkan vkslam_orb vkslam_synthetic)
   vkslam_add_test_folder(features slam/features vkslam_test_vulkan vkslam_features vkslam_synthetic)
 endif()
+# The public API through libvkslam, linked as an outside program links it.
+vkslam_add_test_folder(api api vkslam::vkslam opencv_imgcodecs opencv_imgproc opencv_features2d)
+
 # The CLI tests run build/bin/vkslam as a user would.
 vkslam_add_test_folder(cli cli ${OpenCV_LIBS})
 if(TARGET test_cli)
@@ -57,3 +60,43 @@ add_test(NAME Build.ShaderErrorNamesFileAndLine
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_BINARY_DIR}/shader-error-test
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/build/shader_error_test.cmake)
+
+# The installed package used from outside: install, relocate, build examples/ with
+# find_package(vkslam), run them and import the installed Python module.
+add_test(NAME Package.InstallBuildAndRunExamples
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_test.sh ${CMAKE_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Package.InstallBuildAndRunExamples PROPERTIES
+  ENVIRONMENT "VKSLAM_VALIDATION=1" TIMEOUT 300)
+
+# The Python module from the build tree, as the README says: PYTHONPATH=build/python.
+if(TARGET vkslam_python)
+  add_test(NAME Python.Bindings
+           COMMAND ${VKSLAM_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
+  set_tests_properties(Python.Bindings PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1" TIMEOUT 300)
+endif()
+
+# The reports in a real browser: a short `vkslam demo` (fixture), then every report.html it wrote
+# in headless chromium; skipped (exit 77, saying why) where chromium is not installed.
+set(report_demo ${CMAKE_BINARY_DIR}/report-test/demo)
+add_test(NAME Report.WriteDemo
+         COMMAND ${CMAKE_BINARY_DIR}/bin/vkslam demo --frames 3 --width 160 --height 120
+                 --out ${report_demo})
+set_tests_properties(Report.WriteDemo PROPERTIES FIXTURES_SETUP report_demo TIMEOUT 300)
+add_test(NAME Report.LoadsInHeadlessChromium
+         COMMAND ${VKSLAM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.py
+                 ${report_demo} --screenshot ${CMAKE_BINARY_DIR}/report-test/report.png)
+set_tests_properties(Report.LoadsInHeadlessChromium PROPERTIES
+  FIXTURES_REQUIRED report_demo SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The Python example on the demo's TUM folder (3 frames, 160x120).
+if(TARGET vkslam_python)
+  add_test(NAME Python.Example
+           COMMAND ${VKSLAM_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python/tum_kfusion_orb.py
+                   ${report_demo}/synthetic ${CMAKE_BINARY_DIR}/report-test/python-mesh.ply)
+  set_tests_properties(Python.Example PROPERTIES FIXTURES_REQUIRED report_demo
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1"
+    PASS_REGULAR_EXPRESSION "ORB: [1-9][0-9]* keypoints"
+    FAIL_REGULAR_EXPRESSION "vulkan validation|Traceback" TIMEOUT 300)
+endif()

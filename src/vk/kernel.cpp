@@ -1,5 +1,8 @@
 #include "vk/kernel.hpp"
 
+#include <dlfcn.h>
+#include <link.h>
+
 #include <cstdlib>
 #include <utility>
 
@@ -10,11 +13,33 @@
 
 namespace vkslam::vk {
 
+namespace {
+
+// The file this code was loaded from: libvkslam.so (or the Python module) when it is linked as a
+// shared library, else the executable. dladdr names a shared object by its loaded path; the main
+// program has an empty name in its link map, so /proc/self/exe names it.
+std::filesystem::path binary_holding_this_code() {
+  Dl_info info{};
+  link_map* map = nullptr;
+  if (dladdr1(reinterpret_cast<void*>(&binary_holding_this_code), &info,
+              reinterpret_cast<void**>(&map), RTLD_DL_LINKMAP) != 0 &&
+      map != nullptr && map->l_name != nullptr && map->l_name[0] != '\0') {
+    return std::filesystem::weakly_canonical(map->l_name);
+  }
+  return util::executable_dir() / "executable";
+}
+
+}  // namespace
+
 std::filesystem::path shader_dir() {
   if (const char* dir = std::getenv("VKSLAM_SHADER_DIR"); dir && *dir) {
     return dir;
   }
-  return util::executable_dir().parent_path() / "share" / "vkslam" / "shaders";
+  const std::filesystem::path binary = binary_holding_this_code();
+  // The install layout (and the build tree's, which mirrors it): bin/ or lib/ beside share/.
+  const bool in_library = binary.filename().string().rfind("lib", 0) == 0 &&
+                          binary.filename().string().find(".so") != std::string::npos;
+  return binary.parent_path() / (in_library ? VKSLAM_LIB_TO_SHADERS : VKSLAM_BIN_TO_SHADERS);
 }
 
 Kernel::Kernel(Context& context, KernelDesc desc) : context_(&context), desc_(std::move(desc)) {

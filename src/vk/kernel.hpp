@@ -44,7 +44,9 @@ struct KernelDesc {
   std::uint32_t bram_bytes = 0;             // shared memory the shader declares: the Bram tier
 };
 
-// The folder of compiled shaders: VKSLAM_SHADER_DIR, else <executable>/../share/vkslam/shaders.
+// The folder of compiled shaders: VKSLAM_SHADER_DIR, else found relative to the binary that holds
+// this code, in the install layout: <prefix>/lib/libvkslam.so or <prefix>/bin/<executable> ->
+// <prefix>/share/vkslam/shaders (the build tree has the same layout).
 std::filesystem::path shader_dir();
 
 class Kernel {

@@ -208,6 +208,9 @@ Eigen::Isometry3d KinectFusion::pose() const {
 ImageSize KinectFusion::compute_size() const {
   return impl_->size;
 }
+std::uint32_t KinectFusion::frames() const {
+  return impl_->frame;
+}
 CameraK KinectFusion::compute_camera() const {
   return impl_->k;
 }

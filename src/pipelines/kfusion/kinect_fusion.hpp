@@ -68,6 +68,7 @@ class KinectFusion {
 
   Eigen::Isometry3d pose() const;
   Eigen::Isometry3d initial_pose() const;
+  std::uint32_t frames() const;  // frames processed so far
   const KinectFusionConfig& config() const { return config_; }
   ImageSize compute_size() const;
   CameraK compute_camera() const;
