@@ -31,10 +31,11 @@ install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)
 
 # docs/images/report.png: the default demo's report.html in headless chromium (checked as the
-# report test checks it).
+# report test checks it), reduced to 256 colours to keep the repository small.
 screenshot: build
 	$(BUILD)/bin/vkslam demo --out $(BUILD)/screenshot-demo
 	/usr/bin/python3 tests/report/report_browser_test.py $(BUILD)/screenshot-demo --screenshot docs/images/report.png
+	/usr/bin/python3 -c "from PIL import Image; Image.open('docs/images/report.png').convert('RGB').quantize(256).save('docs/images/report.png', optimize=True)"
 
 bench: build
 	$(BUILD)/bin/vkslam_bench

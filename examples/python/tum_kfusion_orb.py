@@ -2,7 +2,8 @@
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/tum_kfusion_orb.py <tum folder> [mesh.ply]
 
-Reads the PNGs with Pillow (Debian: python3-pil); a folder from `vkslam synth` works as is.
+Reads the PNGs with Pillow (Debian: python3-pil, which scripts/bootstrap installs); a folder from
+`vkslam synth` works as is.
 """
 import pathlib
 import sys

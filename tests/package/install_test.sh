@@ -8,8 +8,12 @@
 set -euo pipefail
 build=$1
 source=$2
-work=$(mktemp -d "${TMPDIR:-/tmp}/vkslam-install-test.XXXXXX")
-trap 'rm -rf "$work"' EXIT
+# A fixed folder in the build tree (not mktemp): the same paths each run let ccache reuse the
+# examples' objects.
+work=$build/install-test
+rm -rf "$work"
+mkdir -p "$work"
+trap 'rm -rf "$work/stage" "$work/prefix" "$work/tum"' EXIT
 fail() { echo "install test: $*" >&2; exit 1; }
 unset VKSLAM_SHADER_DIR
 
@@ -30,8 +34,9 @@ config=$(find "$prefix" -name vkslamConfig.cmake | head -1)
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S "$source/examples" -B "$work/examples" -DCMAKE_PREFIX_PATH="$prefix" \
-  -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >"$work/configure.log" 2>&1 ||
+  -DCMAKE_BUILD_TYPE=Debug "${launcher[@]}" >"$work/configure.log" 2>&1 ||
   { cat "$work/configure.log"; fail "examples/ does not configure against the installed package"; }
+echo "install test: installed in ${SECONDS} s"
 cmake --build "$work/examples" -j 2 >"$work/build.log" 2>&1 ||
   { cat "$work/build.log"; fail "examples/ does not build against the installed package"; }
 
@@ -40,6 +45,7 @@ check_log() {  # <log>: no validation message, printed for the reader
   if grep -q '\[vulkan validation\]' "$1"; then fail "Vulkan validation messages in $1"; fi
 }
 
+echo "install test: examples configured and built in ${SECONDS} s"
 cd "$work"  # nothing may depend on the working directory
 "$prefix/bin/vkslam" synth --frames 8 --width 160 --height 120 --people 0 --noise off \
   --out "$work/tum" --quiet >"$work/synth.log" 2>&1 || { cat "$work/synth.log"; fail "vkslam synth"; }
@@ -89,4 +95,4 @@ assert context.validation_messages == 0, context.validation_messages
 print("installed Python module:", vkslam.__file__, len(keypoints), "keypoints")
 PY
 fi
-echo "install test: installed, relocated, examples built and run against $prefix"
+echo "install test: installed, relocated, examples built and run against $prefix in ${SECONDS} s"
