@@ -26,6 +26,15 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
 set(VKSLAM_SHADER_SUBDIR ${CMAKE_INSTALL_DATADIR}/vkslam/shaders)
 set(VKSLAM_SHADER_OUTPUT_DIR ${CMAKE_BINARY_DIR}/${VKSLAM_SHADER_SUBDIR})
+# The shipped models (models/<name>/*.onnx with their .json model cards) beside the shaders, as in
+# an installed prefix: the built-in models are found there.
+set(VKSLAM_MODEL_SUBDIR ${CMAKE_INSTALL_DATADIR}/vkslam/models)
+file(GLOB_RECURSE VKSLAM_MODEL_FILES CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/models
+     ${PROJECT_SOURCE_DIR}/models/*.onnx ${PROJECT_SOURCE_DIR}/models/*.onnx.json)
+foreach(model_file ${VKSLAM_MODEL_FILES})
+  configure_file(models/${model_file} ${CMAKE_BINARY_DIR}/${VKSLAM_MODEL_SUBDIR}/${model_file}
+                 COPYONLY)
+endforeach()
 
 find_package(Vulkan REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d)

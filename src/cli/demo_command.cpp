@@ -6,20 +6,27 @@
 #include <cstdio>
 #include <ctime>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli/command.hpp"
 #include "cli/world_options.hpp"
 #include "fpga/catalogue.hpp"
 #include "slam/datasets/dataset.hpp"
+#include "slam/datasets/image_io.hpp"
 #include "slam/dense/kfusion_run.hpp"
+#include "slam/fastslam/episode.hpp"
 #include "slam/features/orbvo_run.hpp"
 #include "slam/features/vulkan_frontend.hpp"
 #include "slam/report/sections.hpp"
+#include "slam/segmentation/model_segmenter.hpp"
+#include "slam/segmentation/segmentation_run.hpp"
 #include "slam/synthetic/synthetic_sequence.hpp"
 #include "slam/viz/viz.hpp"
+#include "util/error.hpp"
 #include "util/files.hpp"
 #include "util/html_report.hpp"
+#include "util/stats.hpp"
 #include "vk/context.hpp"
 
 namespace vkslam::cli {
@@ -76,6 +83,67 @@ cv::Mat trajectory_plan(const synth::SyntheticRenderer& renderer) {
   return viz::top_down_plan({0, 0}, {scene.room_size.x, scene.room_size.y}, footprints(scene),
                             paths, 900, "Top view: room, furniture, camera and people paths");
 }
+
+// Debian's python3-skimage ships these photographs: one of a person to segment, the others (no
+// one in them but the cameraman) to calibrate int8 on.
+const fs::path kPhotoDir = "/usr/lib/python3/dist-packages/skimage/data";
+constexpr const char* kPersonPhoto = "astronaut.png";
+constexpr const char* kCalibrationPhotos[] = {"camera.png", "coffee.png", "chelsea.png",
+                                              "motorcycle_left.png"};
+
+double person_iou(const cv::Mat& a, const cv::Mat& b) {
+  const double both = cv::countNonZero(a & b);
+  const double either = cv::countNonZero(a | b);
+  return either > 0 ? both / either : 1.0;
+}
+
+// MediaPipe's selfie segmentation on a photograph, in fp32 and in int8; the section says why when
+// the model (fetched at set-up) or the photograph is missing.
+void segment_photograph(vk::Context& context, util::HtmlReport& report, const fs::path& out_dir) {
+  report.section("Segmentation of a photograph");
+  try {
+    const fs::path photo_path = kPhotoDir / kPersonPhoto;
+    const cv::Mat photo = slam::read_image(photo_path, cv::IMREAD_COLOR);
+    const slam::SegmentationModel model = slam::load_segmentation_model("builtin:selfie");
+    slam::ModelSegmenter fp32(context, model);
+    const cv::Mat mask_fp32 = slam::person_mask(fp32.segment(photo), model);
+    std::vector<fs::path> calibration_paths;
+    for (const char* name : kCalibrationPhotos)
+      calibration_paths.push_back(kPhotoDir / name);
+    slam::ModelSegmenter int8(context, model, cnn::Precision::Int8,
+                              slam::read_calibration_images(calibration_paths));
+    const cv::Mat mask_int8 = slam::person_mask(int8.segment(photo), model);
+    const double agree = 1.0 - static_cast<double>(cv::countNonZero(mask_fp32 != mask_int8)) /
+                                   static_cast<double>(mask_fp32.total());
+    const cv::Mat overlays = viz::montage(
+        {slam::mask_overlay(photo, mask_fp32, false), slam::mask_overlay(photo, mask_int8, false)},
+        {"fp32 person mask", "int8 person mask"}, 2);
+    const auto png = viz::encode_png(overlays);
+    util::write_file_atomic(out_dir / "segmentation_photo.png", png);
+    char line[640];
+    std::snprintf(line, sizeof(line),
+                  "%s on %s (%dx%d; python3-skimage), imported from TFLite into vkslam's CNN "
+                  "runtime: %.1f ms GPU in fp32, %.1f ms in the DS-SLAM seed's 8-bit dynamic "
+                  "fixed point (calibrated on %zu other photographs, fused modes); the two "
+                  "masks agree on %.2f%% of the pixels.",
+                  model.description.c_str(), kPersonPhoto, photo.cols, photo.rows,
+                  fp32.last_gpu_ms(), int8.last_gpu_ms(), calibration_paths.size(), 100 * agree);
+    report.paragraph(line);
+    report.image_png(png, "The person MediaPipe's network finds, fp32 and int8");
+  } catch (const Error& e) {
+    report.paragraph(std::string("Skipped: ") + e.what());
+  }
+}
+
+// The synthetic world's person network on every frame (fp32), its masks against the world's
+// ground truth; they feed KinectFusion's dynamic filter through `segment_person`.
+struct SequenceSegmentation {
+  std::unique_ptr<slam::ModelSegmenter> segmenter;
+  std::vector<double> iou;
+  std::vector<double> gpu_ms;
+  cv::Mat overlay;  // a frame with people in it, the network's mask over it
+  std::size_t frames = 0;
+};
 
 int run(const DemoOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -145,15 +213,59 @@ int run(const DemoOptions& options) {
   kfusion.config.compute_size_ratio =
       config.camera.width % 2 == 0 && config.camera.height % 2 == 0 ? 2 : 1;
   kfusion.config.integration_rate = 1;
-  kfusion.filter_dynamic_with_dataset_masks = true;
+  SequenceSegmentation people;
+  people.segmenter = std::make_unique<slam::ModelSegmenter>(
+      context, slam::load_segmentation_model("builtin:person"));
+  kfusion.segment_person = [&people](const slam::RgbdFrame& frame) {
+    const cnn::Segmentation s = people.segmenter->segment(frame.rgb);
+    people.gpu_ms.push_back(people.segmenter->last_gpu_ms());
+    const cv::Mat mask = slam::person_mask(s, people.segmenter->model());
+    if (!frame.mask.empty() && cv::countNonZero(frame.mask) > 0) {
+      people.iou.push_back(person_iou(mask, frame.mask > 0));
+      if (people.overlay.empty() || people.frames == 10) {
+        people.overlay = slam::mask_overlay(frame.rgb, mask, false);
+      }
+    }
+    ++people.frames;
+    return s.person_probability;
+  };
   const slam::KfusionRunSummary kf =
       slam::run_kfusion(context, *dataset, kfusion, out.path() / "kfusion");
+  report.section("People found by the person network");
+  char seg_line[640];
+  std::snprintf(seg_line, sizeof(seg_line),
+                "%s (tools/train_person_model.py; models/person) on each of the %zu frames: a "
+                "median %.1f ms of GPU a frame; person IoU against the world's ground-truth "
+                "masks %.3f (median over the %zu frames with people in view). Its masks go "
+                "through the dynamic filter (a 25x25 mean filter, threshold 0.1: eq. 4-6) before "
+                "KinectFusion sees the depth.",
+                people.segmenter->model().description.c_str(), people.frames,
+                util::median(people.gpu_ms), people.iou.empty() ? 0.0 : util::median(people.iou),
+                people.iou.size());
+  report.paragraph(seg_line);
+  if (!people.overlay.empty()) {
+    report.image_png(viz::encode_png(people.overlay), "The network's person mask on a frame");
+  }
+  if (!kf.filtered_png.empty()) {
+    report.image_png(kf.filtered_png,
+                     "The dynamic filter: the network's person map, the expanded mask over the "
+                     "depth, and the depth KinectFusion integrates");
+  }
+  std::vector<std::vector<std::string>> anchors;
+  for (const fpga::PublishedTime& t : fpga::published_times()) {
+    anchors.push_back({t.node, t.platform, t.setting, slam::report::format_ms(t.time_ms),
+                       t.seed + ", " + t.reference});
+  }
+  report.paragraph("The seeds' published times for their networks on other platforms:");
+  report.table({"network", "platform", "setting", "ms", "source"}, anchors);
+  segment_photograph(context, report, out.path());
   report.section("KinectFusion on the sequence");
   char kf_line[512];
   std::snprintf(kf_line, sizeof(kf_line),
                 "SLAMBench's KinectFusion kernels as Vulkan graphs (compute-size ratio %u, "
                 "256^3 volume over 4.8 m, integration every frame), the depth under the person "
-                "masks zeroed first (the dynamic-filtering seed's eq. 6). %u frames, %u tracked, "
+                "network's expanded masks zeroed first (the dynamic-filtering seed's eq. 6). %u "
+                "frames, %u tracked, "
                 "%u lost; median GPU time %.1f ms a frame. Full report: kfusion/report.html.",
                 kfusion.config.compute_size_ratio, kf.frames, kf.tracked, kf.lost,
                 kf.median_frame_gpu_ms);
@@ -213,6 +325,22 @@ int run(const DemoOptions& options) {
     report.image_png(vo.matches_png, "A frame's matches to its keyframe (inliers of RANSAC)");
   }
 
+  // FastSLAM 2.0's functional blocks over all particles, on its own simulated room.
+  const slam::fastslam::DemoEpisode episode =
+      slam::fastslam::run_demo_episode(context, out.path() / "fastslam");
+  report.section("FastSLAM 2.0");
+  char fs_line[512];
+  std::snprintf(fs_line, sizeof(fs_line),
+                "The FastSLAM seed's functional blocks FB1, FB3-FB6 as kernels over 256 particles "
+                "(FB2, the association, on the host) for 150 steps of a differential-drive robot "
+                "in the simulated room: trajectory RMSE %.1f cm over %.1f m travelled. Outputs: "
+                "fastslam/ (trajectory, map PLY, timings).",
+                episode.rmse_m * 100, episode.distance_m);
+  report.paragraph(fs_line);
+  report.image_png(util::read_file(episode.plot_png),
+                   "Estimated and true paths with the landmarks of the best particle");
+  report.preformatted(episode.timing_table_md);
+
   std::map<std::string, double> measured = vo.median_kernel_ms;
   for (const vk::NodeTiming& t : renderer.graph().timings()) {
     measured[t.name] = t.median_ms;
@@ -248,6 +376,14 @@ int run(const DemoOptions& options) {
     std::printf(", ATE RMSE %.1f mm", vo.evaluation->ate.rmse_m * 1000);
   }
   std::printf("; orbvo/ has its report and trajectory\n");
+  if (!people.iou.empty()) {
+    std::printf("person network: median IoU %.3f against the world's masks over %zu frames\n",
+                util::median(people.iou), people.iou.size());
+  }
+  std::printf(
+      "fastslam: 256 particles, 150 steps, RMSE %.1f cm over %.1f m; fastslam/ has its "
+      "outputs\n",
+      episode.rmse_m * 100, episode.distance_m);
   return 0;
 }
 

@@ -1,5 +1,7 @@
 // `vkslam kfusion`: KinectFusion (SLAMBench's kernels on the graph runtime) over a dataset.
+#include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -8,6 +10,7 @@
 #include "cli/number_list.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/dense/kfusion_run.hpp"
+#include "slam/segmentation/model_segmenter.hpp"
 #include "util/error.hpp"
 #include "vk/context.hpp"
 
@@ -24,9 +27,39 @@ struct KfusionOptions {
   std::string poses;
   std::string mask_dir;
   std::string filter_dynamic = "none";
+  std::string model = "builtin:person";
+  std::string precision = "fp32";
+  std::string calibration;
   slam::KfusionRunOptions run;
   bool json = false;
 };
+
+// The network that finds the people for --filter-dynamic segment; int8 is calibrated on up to
+// eight of the dataset's colour frames unless --calibration names a folder.
+std::unique_ptr<slam::ModelSegmenter> make_segmenter(vk::Context& context,
+                                                     const slam::Dataset& dataset,
+                                                     const KfusionOptions& o) {
+  slam::SegmentationModel model = slam::load_segmentation_model(o.model);
+  if (!model.person()) {
+    throw Error(o.model +
+                ": the model has no person output (one channel or a person_class in "
+                "its model card)");
+  }
+  const cnn::Precision precision =
+      o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+  std::vector<cv::Mat> calibration;
+  if (precision == cnn::Precision::Int8) {
+    if (!o.calibration.empty()) {
+      calibration = slam::read_calibration_images(o.calibration);
+    } else {
+      const std::size_t n = std::min(dataset.size(), slam::kMaxCalibrationImages);
+      for (std::size_t i = 0; i < n; ++i) {
+        calibration.push_back(dataset.frame(i * dataset.size() / n).rgb);
+      }
+    }
+  }
+  return std::make_unique<slam::ModelSegmenter>(context, model, precision, std::move(calibration));
+}
 
 int run(KfusionOptions& o) {
   kfusion::KinectFusionConfig& c = o.run.config;
@@ -53,6 +86,13 @@ int run(KfusionOptions& o) {
 
   const auto dataset = slam::open_dataset(o.dataset, o.format);
   vk::Context context;
+  std::unique_ptr<slam::ModelSegmenter> segmenter;
+  if (o.filter_dynamic == "segment") {
+    segmenter = make_segmenter(context, *dataset, o);
+    o.run.segment_person = [&segmenter](const slam::RgbdFrame& frame) {
+      return segmenter->segment(frame.rgb).person_probability;
+    };
+  }
   const slam::KfusionRunSummary s = slam::run_kfusion(context, *dataset, o.run, o.out);
 
   nlohmann::json j = {{"out", o.out},
@@ -143,9 +183,19 @@ const Registration registration{{
                      "Folder of <timestamp>.png person masks: depth under them (expanded) is "
                      "zeroed");
       app.add_option("--filter-dynamic", o->filter_dynamic,
-                     "none, or mask: zero depth under the dataset's own person masks, expanded")
-          ->check(CLI::IsMember({"none", "mask"}))
+                     "none; mask: zero depth under the dataset's own person masks, expanded; "
+                     "segment: under the people a network (--model) finds, expanded")
+          ->check(CLI::IsMember({"none", "mask", "segment"}))
           ->capture_default_str();
+      app.add_option("--model", o->model,
+                     "--filter-dynamic segment: an .onnx/.tflite person model or a built-in")
+          ->capture_default_str();
+      app.add_option("--precision", o->precision, "--filter-dynamic segment: fp32 or int8")
+          ->check(CLI::IsMember({"fp32", "int8"}))
+          ->capture_default_str();
+      app.add_option("--calibration", o->calibration,
+                     "int8: a folder of images to calibrate on (default: 8 of the dataset's "
+                     "frames)");
       auto& f = o->run.dynamic_filter;
       app.add_option("--mask-kernel", f.kernel_w,
                      "Side of the mean filter that expands person masks, pixels (kw = kh)")

@@ -21,6 +21,8 @@ struct SegmentOptions {
   std::string input;
   std::string model;
   std::string out;
+  std::string precision = "fp32";
+  std::string calibration;
   std::uint32_t bench = 0;
   slam::SegmentRunOptions run;
   bool json = false;
@@ -32,8 +34,15 @@ int run(SegmentOptions& o) {
   }
   const auto images = slam::list_images(o.input);
   const slam::SegmentationModel model = slam::load_segmentation_model(o.model);
+  const cnn::Precision precision =
+      o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+  std::vector<cv::Mat> calibration;
+  if (precision == cnn::Precision::Int8) {
+    calibration = o.calibration.empty() ? slam::read_calibration_images(images)
+                                        : slam::read_calibration_images(o.calibration);
+  }
   vk::Context context;
-  slam::ModelSegmenter segmenter(context, model);
+  slam::ModelSegmenter segmenter(context, model, precision, std::move(calibration));
   if (model.random_weights) {
     std::fprintf(stderr, "segment: %s has random weights: its masks mean nothing\n",
                  o.model.c_str());
@@ -52,7 +61,7 @@ int run(SegmentOptions& o) {
       gpu_ms.push_back(segmenter.last_gpu_ms());
     }
     std::printf("model=%s\nprecision=%s\ndevice=%s\ngpu_ms=%.3f\nmedian_ms=%.3f\n",
-                model.description.c_str(), segmenter.precision(), context.info().name.c_str(),
+                model.description.c_str(), segmenter.precision_name(), context.info().name.c_str(),
                 util::median(gpu_ms), util::median(wall_ms));
     return 0;
   }
@@ -62,7 +71,7 @@ int run(SegmentOptions& o) {
   if (o.json) {
     nlohmann::json j = {{"out", o.out},
                         {"model", model.description},
-                        {"precision", segmenter.precision()},
+                        {"precision", segmenter.precision_name()},
                         {"device", context.info().name},
                         {"images", s.images},
                         {"median_gpu_ms", s.median_gpu_ms},
@@ -70,7 +79,7 @@ int run(SegmentOptions& o) {
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!o.run.quiet) {
     std::printf("segment: %zu images with %s (%s) on %s, median %.1f ms GPU each; wrote %s\n",
-                s.images, model.description.c_str(), segmenter.precision(),
+                s.images, model.description.c_str(), segmenter.precision_name(),
                 context.info().name.c_str(), s.median_gpu_ms, o.out.c_str());
   }
   return 0;
@@ -90,6 +99,13 @@ const Registration registration{{
       app.add_option("--out", o->out,
                      "Output folder: <name>.mask.png, <name>.overlay.png, timings.csv (replaced "
                      "only when complete)");
+      app.add_option("--precision", o->precision,
+                     "fp32, or int8: the DS-SLAM seed's 8-bit dynamic fixed point")
+          ->check(CLI::IsMember({"fp32", "int8"}))
+          ->capture_default_str();
+      app.add_option("--calibration", o->calibration,
+                     "int8: a folder of images to choose the fraction lengths on (default: up "
+                     "to 8 of the input images)");
       app.add_flag("--labels", o->run.labels,
                    "Masks hold the class index (default for models without a person output)");
       app.add_option("--bench", o->bench,

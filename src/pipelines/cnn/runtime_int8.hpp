@@ -51,6 +51,7 @@ class Int8Runtime {
 
   const QuantizedNetwork& network() const { return network_; }
   vk::Graph& graph() { return graph_; }
+  const vk::Graph& graph() const { return graph_; }
   // The seed's mode of each convolution in layer order ("00", "01", "10", "11").
   const std::vector<std::string>& conv_modes() const { return conv_modes_; }
 

@@ -48,6 +48,18 @@ Segmenter::Segmenter(vk::Context& context, Network network, SegmenterOptions opt
     throw Error("segmentation: person class " + std::to_string(options_.person_class) +
                 " is past the network's " + std::to_string(classes) + " classes");
   }
+  if (options_.precision == Precision::Int8) {
+    if (options_.calibration_images.empty()) {
+      throw Error("segmentation: int8 needs calibration images to choose its fraction lengths");
+    }
+    std::vector<std::vector<std::vector<float>>> inputs;
+    for (const cv::Mat& image : options_.calibration_images)
+      inputs.push_back({preprocess(image)});
+    int8_ = std::make_unique<Int8Runtime>(
+        context,
+        calibrate(runtime_.network(), inputs, gpu_fp32_forward(context), options_.quantization),
+        Int8Schedule::Fused);
+  }
 }
 
 Shape Segmenter::input_shape() const {
@@ -58,12 +70,19 @@ Shape Segmenter::output_shape() const {
   return runtime_.network().tensors[logits_].shape;
 }
 
+const char* precision_name(Precision precision) {
+  return precision == Precision::Int8 ? "int8" : "fp32";
+}
+
 std::vector<float> Segmenter::preprocess(const cv::Mat& image) const {
+  return preprocess_image(image, input_shape(), options_.preprocessing);
+}
+
+std::vector<float> preprocess_image(const cv::Mat& image, const Shape& in, const Preprocessing& p) {
   if (image.empty() || image.depth() != CV_8U ||
       (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
     throw Error("segmentation: the image must be 8-bit grey, BGR or BGRA");
   }
-  const Shape in = input_shape();
   cv::Mat bgr;
   if (image.channels() == 1) {
     cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
@@ -74,11 +93,13 @@ std::vector<float> Segmenter::preprocess(const cv::Mat& image) const {
   }
   cv::Mat sized;
   if (bgr.cols != in.w || bgr.rows != in.h) {
-    cv::resize(bgr, sized, cv::Size(in.w, in.h), 0, 0, cv::INTER_LINEAR);
+    // Shrinking averages (no aliasing, as the person model's training frames were made);
+    // enlarging interpolates.
+    const bool shrink = bgr.cols > in.w || bgr.rows > in.h;
+    cv::resize(bgr, sized, cv::Size(in.w, in.h), 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
   } else {
     sized = bgr;
   }
-  const Preprocessing& p = options_.preprocessing;
   std::vector<float> values(static_cast<std::size_t>(in.elements()));
   const std::size_t plane = std::size_t(in.h) * in.w;
   for (int y = 0; y < in.h; ++y) {
@@ -100,11 +121,30 @@ std::vector<float> Segmenter::preprocess(const cv::Mat& image) const {
   return values;
 }
 
+Segmenter::~Segmenter() = default;
+
+vk::Graph& Segmenter::graph() {
+  return int8_ ? int8_->graph() : runtime_.graph();
+}
+const vk::Graph& Segmenter::graph() const {
+  return int8_ ? int8_->graph() : runtime_.graph();
+}
+
 Segmentation Segmenter::segment(const cv::Mat& image) {
-  runtime_.set_input(0, preprocess(image));
-  runtime_.run();
   Segmentation out;
-  out.logits = runtime_.read(logits_);
+  std::vector<float> argmax;
+  if (int8_) {
+    const std::vector<std::vector<float>> outputs = int8_->run({preprocess(image)});
+    out.logits = outputs[0];
+    if (outputs.size() > 1)
+      argmax = outputs[1];
+  } else {
+    runtime_.set_input(0, preprocess(image));
+    runtime_.run();
+    out.logits = runtime_.read(logits_);
+    if (argmax_ >= 0)
+      argmax = runtime_.read(argmax_);
+  }
   out.logits_shape = output_shape();
   const Shape s = out.logits_shape;
   const cv::Size size(image.cols, image.rows);
@@ -120,7 +160,6 @@ Segmentation Segmenter::segment(const cv::Mat& image) {
       classes.at<std::uint8_t>(static_cast<int>(i)) = p > 0.5f ? 1 : 0;
     }
   } else {
-    const std::vector<float> argmax = runtime_.read(argmax_);
     for (std::size_t i = 0; i < plane; ++i) {
       classes.at<std::uint8_t>(static_cast<int>(i)) =
           static_cast<std::uint8_t>(std::min(argmax[i], 255.0f));
