@@ -27,6 +27,7 @@ struct FastSlamOptions {
   std::string mode = "images";
   std::string noise = "counter";
   std::string backend = "gpu";
+  std::string estimate = "mean";
   std::uint32_t seed = 1;
   std::string out;
   std::uint32_t bench = 0;
@@ -45,6 +46,8 @@ int run(const FastSlamOptions& o) {
   options.filter.noise =
       o.noise == "table" ? fastslam::NoiseMode::Table : fastslam::NoiseMode::Counter;
   options.filter.backend = o.backend == "cpu" ? sf::Backend::Cpu : sf::Backend::Gpu;
+  options.filter.estimator =
+      o.estimate == "best" ? sf::Estimator::BestParticle : sf::Estimator::WeightedMean;
   options.steps = o.bench > 0 ? o.bench + 1 : o.steps;
   options.progress = !o.quiet;
   std::unique_ptr<vk::Context> context;
@@ -114,6 +117,11 @@ const Registration registration{{
           ->capture_default_str();
       app.add_option("--backend", o->backend, "gpu (Vulkan kernels) or cpu (the double reference)")
           ->check(CLI::IsMember({"gpu", "cpu"}))
+          ->capture_default_str();
+      app.add_option("--estimate", o->estimate,
+                     "The reported pose a step: mean (the particles' weighted mean) or best (the "
+                     "particle with the largest weight)")
+          ->check(CLI::IsMember({"mean", "best"}))
           ->capture_default_str();
       app.add_option("--seed", o->seed, "Seed of the filter's noise")->capture_default_str();
       app.add_option("--out", o->out,

@@ -18,6 +18,20 @@ double ms_since(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// The weights' mean of the positions and the circular mean of the headings.
+RobotPose weighted_mean(const std::vector<fs2::Pose>& poses, double max_log_weight) {
+  double w_sum = 0, x = 0, y = 0, c = 0, s = 0;
+  for (const fs2::Pose& q : poses) {
+    const double w = std::exp(double(q.log_weight) - max_log_weight);
+    w_sum += w;
+    x += w * q.x;
+    y += w * q.y;
+    c += w * std::cos(q.yaw);
+    s += w * std::sin(q.yaw);
+  }
+  return RobotPose{x / w_sum, y / w_sum, std::atan2(s, c)};
+}
+
 }  // namespace
 
 double StepTiming::total_ms() const {
@@ -155,7 +169,13 @@ RobotPose FastSlamFilter::step(const std::array<double, 2>& encoders, const Asso
   }
   best_ = summary.best;
   n_eff_ = summary.n_eff;
-  const fs2::Pose estimate = gpu ? blocks_->pose(best_) : cpu_.poses[best_];
+  RobotPose estimate;
+  if (config_.estimator == Estimator::WeightedMean) {
+    estimate = weighted_mean(gpu ? blocks_->poses() : cpu_.poses, summary.max_log_weight);
+  } else {
+    const fs2::Pose b = gpu ? blocks_->pose(best_) : cpu_.poses[best_];
+    estimate = RobotPose{b.x, b.y, b.yaw};
+  }
 
   if (summary.n_eff < config_.resample_threshold * config_.particles) {
     const float offset = float(ref::counter_uniform(p, step_, 0xFFFFFFFFu, 0));
@@ -197,7 +217,7 @@ RobotPose FastSlamFilter::step(const std::array<double, 2>& encoders, const Asso
   }
   ++step_;
   timing_.wall_ms = ms_since(step_start);
-  return RobotPose{estimate.x, estimate.y, estimate.yaw};
+  return estimate;
 }
 
 std::vector<Landmark> FastSlamFilter::best_map() const {

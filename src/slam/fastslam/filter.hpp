@@ -29,6 +29,11 @@ using vkslam::fastslam::Observation;
 
 enum class Backend { Gpu, Cpu };
 
+// What a step reports as the robot's pose: the weighted mean of all particles (the posterior
+// mean, the least-squares estimate, which sharpens as particles grow) or the particle with the
+// largest weight (a single posterior sample, as noisy at 4096 particles as at 16).
+enum class Estimator { WeightedMean, BestParticle };
+
 struct FilterConfig {
   std::uint32_t particles = 1024;
   NoiseMode noise = NoiseMode::Counter;
@@ -38,7 +43,8 @@ struct FilterConfig {
   std::uint32_t max_matched = 24;   // matched landmarks a step at most (FB3, FB4)
   std::uint32_t max_new = 6;        // new landmarks a step at most (FB5)
   double slip_scale = 1.5;          // epsilon_g = slip_scale * the encoder's noise / 4
-  double pixel_sigma = 1.5;         // the filter's measurement noise, pixels
+  double pixel_sigma = 3.5;         // the filter's measurement noise, pixels
+  Estimator estimator = Estimator::WeightedMean;
 };
 
 inline constexpr int kBlocks = 6;  // FB1..FB6
@@ -60,8 +66,8 @@ class FastSlamFilter {
                  std::uint32_t capacity);
   ~FastSlamFilter();
 
-  // One step: FB1 with the encoder ticks, FB2 by `associate`, FB3-FB6. Returns the pose of the
-  // particle with the largest weight before resampling.
+  // One step: FB1 with the encoder ticks, FB2 by `associate`, FB3-FB6. Returns the estimate of
+  // config().estimator over the particles before resampling.
   RobotPose step(const std::array<double, 2>& encoders, const Associate& associate);
 
   const StepTiming& last_timing() const { return timing_; }

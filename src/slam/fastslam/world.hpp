@@ -32,10 +32,12 @@ struct World {
   CameraModel camera;
   double wheel_base_m = 0.3;
   double metres_per_tick = 1e-3;
-  double slip_sigma_ticks = 0.5;  // encoder noise: this plus slip_fraction of the reading
-  double slip_fraction = 0.01;
-  double pixel_sigma = 1.0;
-  double max_range_m = 7.0;
+  // Encoder noise: this plus slip_fraction of the reading (wheels on a real floor slip by several
+  // per cent of the distance).
+  double slip_sigma_ticks = 1.0;
+  double slip_fraction = 0.08;
+  double pixel_sigma = 3.0;  // a corner detector's error on a real monocular frame, pixels
+  double max_range_m = 3.5;  // past this a patch is too small to match: about 3 in view a frame
   double step_s = 0.1;
   // The path: an ellipse about (cx, cy) with radii (a, b), driven anticlockwise.
   double path_cx = 4, path_cy = 3, path_a = 2.3, path_b = 1.6, step_m = 0.04;

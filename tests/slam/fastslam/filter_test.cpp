@@ -40,7 +40,7 @@ TEST(FastSlamWorld, EncodersIntegrateToTheGroundTruthAndMeasurementsProject) {
       ++seen;
     }
   }
-  EXPECT_GT(seen, 5 * 101);  // several landmarks in view each step
+  EXPECT_GT(seen, 3 * 101);  // a few landmarks in view each step (3.5 m range)
 }
 
 TEST(FastSlamWorld, KnownAssociationSplitsMatchedAndNew) {
@@ -103,6 +103,25 @@ TEST(FastSlamFilter, TracksTheBuiltinRoomWithinFivePercentOfTheDistance) {
   EXPECT_LT(r.rmse_m, std::sqrt(odo2 / e.encoders.size()));
   EXPECT_GT(r.map_points.size(), 10u);
   EXPECT_GT(r.mean_matched, 3);
+}
+
+TEST(FastSlamFilter, MoreParticlesTrackTheBuiltinRoomCloser) {
+  // the mean over filter seeds: one seed's RMSE varies by tens of per cent
+  const World world = builtin_world();
+  const auto mean_rmse = [&](std::uint32_t particles) {
+    double sum = 0;
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+      EpisodeOptions options;
+      options.filter.particles = particles;
+      options.filter.seed = seed;
+      options.steps = 500;
+      options.progress = false;
+      sum += run_episode(&test::context(), world, options).rmse_m;
+    }
+    return sum / 4;
+  };
+  const double few = mean_rmse(16), many = mean_rmse(1024);
+  EXPECT_GT(few, 1.3 * many) << "16 particles: " << few << " m, 1024: " << many << " m";
 }
 
 TEST(FastSlamImages, Fb2MatchesLandmarksOnRenderedFrames) {
