@@ -51,22 +51,6 @@ bool lookup_activation(Activation activation) {
   return activation == Activation::HardSwish || activation == Activation::Sigmoid;
 }
 
-double apply_activation(Activation activation, double x) {
-  switch (activation) {
-    case Activation::None:
-      return x;
-    case Activation::Relu:
-      return std::max(x, 0.0);
-    case Activation::Relu6:
-      return std::clamp(x, 0.0, 6.0);
-    case Activation::HardSwish:
-      return x * std::clamp(x + 3.0, 0.0, 6.0) / 6.0;
-    case Activation::Sigmoid:
-      return 1.0 / (1.0 + std::exp(-x));
-  }
-  return x;
-}
-
 // Rounds half away from zero (eq. 2's round) and saturates to the given range.
 std::int32_t round_saturate(double value, double limit) {
   return static_cast<std::int32_t>(std::clamp(std::round(value), -limit, limit));
@@ -370,7 +354,7 @@ QuantizedNetwork quantize_with_fractions(const Network& prepared,
         ql.lookup.resize(256);
         for (int i = 0; i < 256; ++i) {
           const double x = std::ldexp(static_cast<double>(i - 128), -f_in);
-          const double y = std::ldexp(apply_activation(layer.activation, x), f_out);
+          const double y = std::ldexp(activate(layer.activation, x), f_out);
           ql.lookup[i] =
               saturate_int8(static_cast<std::int32_t>(std::clamp(std::floor(y + 0.5), -1e6, 1e6)));
         }
