@@ -94,7 +94,8 @@ target_include_directories(vkslam_library PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(vkslam_library PRIVATE ${src})
 target_link_libraries(vkslam_library PUBLIC opencv_core
-                      PRIVATE vkslam_kfusion vkslam_orb vkslam_vk vkslam_util)
+                      PRIVATE vkslam_kfusion vkslam_orb vkslam_segmentation vkslam_dynfilter
+                              vkslam_fastslam_run vkslam_vk vkslam_util)
 target_compile_features(vkslam_library PUBLIC cxx_std_17)
 # Only the public API is exported: the folder libraries' symbols stay inside libvkslam.
 target_link_options(vkslam_library PRIVATE -Wl,--exclude-libs,ALL)

@@ -53,6 +53,10 @@ if(TARGET vkslam_test_vulkan)
 endif()
 # The public API through libvkslam, linked as an outside program links it.
 vkslam_add_test_folder(api api vkslam::vkslam opencv_imgcodecs opencv_imgproc opencv_features2d)
+# The Segmenter's test renders its frames with `vkslam synth`.
+if(TARGET test_api)
+  add_dependencies(test_api vkslam)
+endif()
 
 # The CLI tests run build/bin/vkslam as a user would.
 vkslam_add_test_folder(cli cli ${OpenCV_LIBS})
@@ -79,7 +83,8 @@ if(TARGET vkslam_python)
   add_test(NAME Python.Bindings
            COMMAND ${VKSLAM_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
   set_tests_properties(Python.Bindings PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1" TIMEOUT 300)
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1;VKSLAM_BIN=${CMAKE_BINARY_DIR}/bin/vkslam"
+    TIMEOUT 300)
 endif()
 
 # The reports in a real browser: a short `vkslam demo` (fixture), then every report.html it wrote

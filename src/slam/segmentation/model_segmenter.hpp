@@ -37,6 +37,7 @@ class ModelSegmenter {
   // The graph's per-node GPU times so far (median and total over the images run).
   std::vector<vk::NodeTiming> timings() const;
   double last_gpu_ms() const;
+  const vk::Graph& graph() const { return segmenter_.graph(); }
   cnn::Precision precision() const { return precision_; }
   const char* precision_name() const { return cnn::precision_name(precision_); }
   cnn::Shape input_shape() const { return segmenter_.input_shape(); }
