@@ -96,7 +96,9 @@ py::array pose_array(const cv::Matx44d& pose) {
 
 PYBIND11_MODULE(vkslam, m) {
   namespace py = pybind11;
-  m.doc() = "vkslam: SLAM pipelines as Vulkan compute graphs (KinectFusion, ORB) on numpy arrays";
+  m.doc() =
+      "vkslam: SLAM pipelines as Vulkan compute graphs (KinectFusion, ORB, Segmenter, "
+      "DynamicFilter, FastSlam) on numpy arrays";
   m.attr("__version__") = VKSLAM_VERSION_STRING;
   py::register_exception<vkslam::Error>(m, "Error", PyExc_RuntimeError);
   auto& all = vkslam::python::bindings();

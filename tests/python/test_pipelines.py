@@ -113,8 +113,8 @@ class SegmenterTest(unittest.TestCase):
         cls.tmp = tempfile.TemporaryDirectory()
         seq = os.path.join(cls.tmp.name, "seq")
         subprocess.run([vkslam_binary(), "synth", "--out", seq, "--frames", "1", "--width", "320",
-                        "--height", "240", "--people", "2", "--motion", "static", "--seed", "9",
-                        "--quiet"], check=True)
+                        "--height", "240", "--people", "2", "--motion", "static", "--seed", "7",
+                        "--quiet"], check=True, stdout=subprocess.DEVNULL)
         name = sorted(os.listdir(os.path.join(seq, "rgb")))[0]
         rgb = io.imread(os.path.join(seq, "rgb", name))[:, :, :3]
         cls.bgr = np.ascontiguousarray(rgb[:, :, ::-1])  # the binding takes OpenCV's BGR order
