@@ -65,6 +65,24 @@ TEST(FastSlamApi, EpisodeFollowsTheGroundTruth) {
   EXPECT_EQ(context.validation_messages(), 0u);
 }
 
+TEST(FastSlamApi, ImagesModeFindsLandmarksInRenderedFrames) {
+  vkslam::Context context(validated());
+  vkslam::FastSlamParams params;
+  params.particles = 32;
+  params.steps = 10;
+  params.observations = vkslam::FastSlamObservations::Images;
+  const vkslam::FastSlamEpisode e = vkslam::FastSlam(context, params).run();
+  ASSERT_EQ(e.trajectory.size(), 11u);
+  double sum2 = 0;
+  for (std::size_t k = 0; k < e.trajectory.size(); ++k) {
+    sum2 += std::pow(e.trajectory[k][0] - e.ground_truth[k][0], 2) +
+            std::pow(e.trajectory[k][1] - e.ground_truth[k][1], 2);
+  }
+  EXPECT_LT(std::sqrt(sum2 / e.trajectory.size()), 0.05 * e.distance_m);
+  EXPECT_GT(e.map_points.size(), 5u) << "landmarks found in the frames";
+  EXPECT_EQ(context.validation_messages(), 0u);
+}
+
 TEST(FastSlamApi, BadParametersAreOneLineErrors) {
   vkslam::Context context(validated());
   vkslam::FastSlamParams none;

@@ -91,6 +91,9 @@ orb = vkslam.OrbExtractor(context, 160, 120)
 keypoints, descriptors = orb.detect_and_compute(
     (np.random.default_rng(1).random((120, 160)) * 255).astype(np.uint8))
 assert descriptors.shape == (len(keypoints), 32) and len(keypoints) > 0
+# The shipped person network is found beside the installed shaders.
+segmentation = vkslam.Segmenter(context, "builtin:person").segment(np.zeros((48, 80, 3), np.uint8))
+assert segmentation["classes"].shape == (48, 80), segmentation["classes"].shape
 assert context.validation_messages == 0, context.validation_messages
 print("installed Python module:", vkslam.__file__, len(keypoints), "keypoints")
 PY
