@@ -86,12 +86,24 @@ std::string export_large_person_net() {
        << "sys.path.insert(0, '" << VKSLAM_SOURCE_DIR << "/tools')\n"
        << "import train_person_model as t\n"
        << "torch.manual_seed(1)\n"
-       << "m = t.build_model(width=1.0).eval()\n"
+       << "m = t.build_model(width=1.0)\n"
+       // Random batch-norm statistics and affine terms, so that no two tensors are equal (torch
+       // writes equal initializers once, behind Identity nodes).
+       << "for b in m.modules():\n"
+       << "    if isinstance(b, torch.nn.BatchNorm2d):\n"
+       << "        b.running_mean.uniform_(-0.1, 0.1); b.running_var.uniform_(0.5, 1.5)\n"
+       << "        b.weight.data.uniform_(0.5, 1.5); b.bias.data.uniform_(-0.1, 0.1)\n"
+       << "m.eval()\n"
        << "torch.onnx.export(m, torch.zeros(1, 3, 384, 640), '" << onnx_path.string()
        << "', opset_version=11, input_names=['image'], output_names=['logits'], "
           "do_constant_folding=True)\n"
-       << "onnx.save(t.simplify_onnx(onnx.load('" << onnx_path.string() << "')), '"
-       << onnx_path.string() << "')\n";
+       << "model = onnx.load('" << onnx_path.string() << "')\n"
+       << "g = model.graph\n"
+       << "inits = {i.name: i for i in g.initializer}\n"
+       << "for n in [n for n in g.node if n.op_type == 'Identity' and n.input[0] in inits]:\n"
+       << "    c = onnx.TensorProto(); c.CopyFrom(inits[n.input[0]]); c.name = n.output[0]\n"
+       << "    g.initializer.append(c); g.node.remove(n)\n"
+       << "onnx.save(t.simplify_onnx(model), '" << onnx_path.string() << "')\n";
   }
   const std::string command =
       "/usr/bin/python3 " + script.string() + " > " + (dir / "export.log").string() + " 2>&1";
@@ -202,7 +214,11 @@ Model& model(int index) {
     m.options.preprocessing.mean = {127.5f, 127.5f, 127.5f};
     m.options.preprocessing.scale = {1 / 127.5f, 1 / 127.5f, 1 / 127.5f};
   }
-  m.network = cnn::import_onnx_bytes(m.onnx, m.name);
+  try {
+    m.network = cnn::import_onnx_bytes(m.onnx, m.name);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
   m.input = preprocessed_random_image(m, 11);
   m.calibration = {preprocessed_random_image(m, 12), preprocessed_random_image(m, 13)};
   return m;
