@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 
+#include "pipelines/cnn/buffer_plan.hpp"
 #include "util/error.hpp"
 
 namespace vkslam::cnn {
@@ -140,7 +141,6 @@ const char* mode_code(PipelineMode mode) {
 struct NetworkRuntime::Slot {
   vk::Tier tier = vk::Tier::Dram;
   std::size_t bytes = 0;
-  bool busy = false;
   vk::Buffer buffer;
 };
 
@@ -262,50 +262,34 @@ void NetworkRuntime::allocate() {
   std::vector<bool> network_output(n, false);
   for (int t : network_.outputs)
     network_output[t] = true;
+  std::vector<LiveTensor> lives;
+  std::vector<int> live_tensor;  // per life, its tensor
   for (std::size_t s = 0; s < steps_.size(); ++s) {
     for (int t : writes[s]) {
       if (tensor_slot_[t] >= 0 || tensor_input_[t] >= 0) {
         throw Error("CNN runtime: tensor '" + network_.tensors[t].name +
                     "' is written by more than one layer");
       }
-      const vk::Tier tier = tensor_channel_[t] ? vk::Tier::Channel : vk::Tier::Dram;
-      int chosen = -1;
-      if (!options_.keep_all_tensors) {
-        for (std::size_t k = 0; k < slots_.size(); ++k) {
-          const Slot& slot = *slots_[k];
-          if (slot.busy || slot.tier != tier)
-            continue;
-          if (chosen < 0 || slot.bytes > slots_[chosen]->bytes)
-            chosen = static_cast<int>(k);
-        }
-      }
-      if (chosen < 0) {
-        slots_.push_back(std::make_unique<Slot>());
-        slots_.back()->tier = tier;
-        chosen = static_cast<int>(slots_.size()) - 1;
-      }
-      Slot& slot = *slots_[chosen];
-      slot.busy = true;
-      slot.bytes = std::max(slot.bytes, tensor_bytes(network_.tensors[t]));
-      tensor_slot_[t] = chosen;
-    }
-    if (options_.keep_all_tensors)
-      continue;
-    const auto release = [&](int t) {
-      if (tensor_slot_[t] >= 0 && !network_output[t])
-        slots_[tensor_slot_[t]]->busy = false;
-    };
-    for (int t : reads[s]) {
-      if (last_read[t] == static_cast<int>(s))
-        release(t);
-    }
-    for (int t : writes[s]) {
-      if (last_read[t] < 0)
-        release(t);  // written and never read: only its writer needs it
+      LiveTensor life;
+      life.first_step = static_cast<int>(s);
+      life.last_step = std::max(life.first_step, last_read[t]);
+      if (network_output[t] || options_.keep_all_tensors)
+        life.last_step = kLivesToTheEnd;
+      life.bytes = tensor_bytes(network_.tensors[t]);
+      life.pool = tensor_channel_[t] ? 1 : 0;
+      tensor_slot_[t] = static_cast<int>(lives.size());  // marks it written
+      lives.push_back(life);
+      live_tensor.push_back(t);
     }
   }
-  for (std::size_t k = 0; k < slots_.size(); ++k) {
-    Slot& slot = *slots_[k];
+  const BufferPlan plan = plan_buffers(lives);
+  for (std::size_t i = 0; i < lives.size(); ++i)
+    tensor_slot_[live_tensor[i]] = plan.buffer_of[i];
+  for (std::size_t k = 0; k < plan.buffer_bytes.size(); ++k) {
+    slots_.push_back(std::make_unique<Slot>());
+    Slot& slot = *slots_.back();
+    slot.tier = plan.buffer_pool[k] == 1 ? vk::Tier::Channel : vk::Tier::Dram;
+    slot.bytes = plan.buffer_bytes[k];
     slot.buffer = vk::Buffer(
         *context_, "cnn activations " + std::to_string(k) + " (" + vk::tier_name(slot.tier) + ")",
         std::max<std::size_t>(4, slot.bytes), slot.tier);

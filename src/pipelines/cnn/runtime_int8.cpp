@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <span>
 
+#include "pipelines/cnn/buffer_plan.hpp"
 #include "pipelines/cnn/reference_int8.hpp"
 #include "util/error.hpp"
 #include "vk/context.hpp"
@@ -79,9 +80,10 @@ std::vector<std::int8_t> unpack_int8_tensor(const Shape& shape,
   return q;
 }
 
-Int8Runtime::Int8Runtime(vk::Context& context, QuantizedNetwork network, Int8Schedule schedule)
+Int8Runtime::Int8Runtime(vk::Context& context, QuantizedNetwork network, Int8Schedule schedule,
+                         bool keep_all_tensors)
     : context_(&context), network_(std::move(network)), graph_(context, "cnn_int8") {
-  build(schedule);
+  build(schedule, keep_all_tensors);
   graph_.record();
 }
 
@@ -103,7 +105,7 @@ vk::Buffer& Int8Runtime::upload_words(const std::string& name,
   return buffer;
 }
 
-void Int8Runtime::build(Int8Schedule schedule) {
+void Int8Runtime::build(Int8Schedule schedule, bool keep_all_tensors) {
   const Network& net = network_.network;
   tensor_buffer_.assign(net.tensors.size(), nullptr);
   dummy_ = &new_buffer("cnn_int8/unused", 4, vk::Tier::Dram);
@@ -159,15 +161,69 @@ void Int8Runtime::build(Int8Schedule schedule) {
       produced[t] = true;
     }
   }
+  // Each tensor in memory lives from the step (layer) that writes it to the last that reads it;
+  // a fused layer's step is its convolution's. Inputs (quantized before every layer) and outputs
+  // keep their buffers.
+  std::vector<int> step_of(net.layers.size());
+  for (std::size_t l = 0; l < net.layers.size(); ++l) {
+    step_of[l] = static_cast<int>(l);
+  }
+  for (std::size_t l = 0; l < net.layers.size(); ++l) {
+    for (const Layer* fused : {fused_pool[l], fused_unpool[l]}) {
+      if (fused) {
+        step_of[layer_index(net, fused)] = static_cast<int>(l);
+      }
+    }
+  }
+  const auto in_memory = [&](int t) {
+    return !net.tensors[t].constant && !on_chip[t] && produced[t];
+  };
+  std::vector<int> first(net.tensors.size(), -1), last(net.tensors.size(), -1);
+  for (std::size_t l = 0; l < net.layers.size(); ++l) {
+    for (int t : net.layers[l].outputs) {
+      if (in_memory(t)) {
+        first[t] = last[t] = step_of[l];
+      }
+    }
+  }
+  for (std::size_t l = 0; l < net.layers.size(); ++l) {
+    for (int t : net.layers[l].inputs) {
+      if (in_memory(t)) {
+        last[t] = std::max(last[t], step_of[l]);
+      }
+    }
+  }
+  for (int t : net.inputs) {
+    first[t] = -1;
+    last[t] = kLivesToTheEnd;
+  }
+  for (int t : net.outputs) {
+    last[t] = kLivesToTheEnd;
+  }
+  std::vector<LiveTensor> lives;
+  std::vector<int> live_tensor;
+  own_buffer_.assign(net.tensors.size(), false);
   for (std::size_t t = 0; t < net.tensors.size(); ++t) {
-    const Tensor& tensor = net.tensors[t];
-    if (tensor.constant || on_chip[t] || !produced[t]) {
+    if (!in_memory(static_cast<int>(t))) {
       continue;
     }
-    const std::size_t bytes = network_.index_tensor[t]
-                                  ? static_cast<std::size_t>(tensor.shape.elements()) * 4
-                                  : int8_tensor_bytes(tensor.shape);
-    tensor_buffer_[t] = &new_buffer("cnn_int8/" + tensor.name, bytes, vk::Tier::Dram);
+    LiveTensor life;
+    life.first_step = first[t];
+    life.last_step = keep_all_tensors ? kLivesToTheEnd : last[t];
+    life.bytes = network_.index_tensor[t]
+                     ? static_cast<std::size_t>(net.tensors[t].shape.elements()) * 4
+                     : int8_tensor_bytes(net.tensors[t].shape);
+    own_buffer_[t] = life.last_step == kLivesToTheEnd;
+    lives.push_back(life);
+    live_tensor.push_back(static_cast<int>(t));
+  }
+  const BufferPlan plan = plan_buffers(lives);
+  for (std::size_t b = 0; b < plan.buffer_bytes.size(); ++b) {
+    activation_buffers_.push_back(&new_buffer("cnn_int8/activations " + std::to_string(b),
+                                              plan.buffer_bytes[b], vk::Tier::Dram));
+  }
+  for (std::size_t i = 0; i < lives.size(); ++i) {
+    tensor_buffer_[live_tensor[i]] = activation_buffers_[plan.buffer_of[i]];
   }
   for (int t : net.inputs) {
     const Shape& s = net.tensors[t].shape;
@@ -513,7 +569,15 @@ std::vector<std::vector<float>> Int8Runtime::run(const std::vector<std::vector<f
 
 bool Int8Runtime::materialized(int tensor) const {
   return tensor >= 0 && tensor < static_cast<int>(tensor_buffer_.size()) &&
-         tensor_buffer_[tensor] != nullptr;
+         tensor_buffer_[tensor] != nullptr && own_buffer_[tensor];
+}
+
+std::size_t Int8Runtime::activation_bytes() const {
+  std::size_t bytes = 0;
+  for (const vk::Buffer* buffer : activation_buffers_) {
+    bytes += buffer->size();
+  }
+  return bytes;
 }
 
 std::vector<std::int8_t> Int8Runtime::tensor_int8(int tensor) const {
@@ -536,10 +600,8 @@ std::vector<std::int32_t> Int8Runtime::tensor_index(int tensor) const {
 }
 
 void Int8Runtime::poison() {
-  for (vk::Buffer* buffer : tensor_buffer_) {
-    if (buffer) {
-      buffer->fill(kPoison);
-    }
+  for (vk::Buffer* buffer : activation_buffers_) {
+    buffer->fill(kPoison);
   }
   for (vk::Buffer* buffer : output_buffer_) {
     buffer->fill(kPoison);

@@ -10,7 +10,9 @@
 //    leave the dispatch); a convolution whose only consumer is a 2x2/2 max unpool runs as mode 10
 //    (indices pre-read from DRAM); any other convolution is mode 00. The tensors between the
 //    fused kernels are not allocated at all (the seed's channels).
-// Activation buffers are one per tensor (weights stationary per layer, in DRAM).
+// Activation tensors share buffers where their lives do not overlap (buffer_plan.hpp: the seed's
+// ping-pong buffers); with keep_all_tensors every tensor keeps its own, for tests that compare
+// each one. Weights are stationary per layer, in DRAM.
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -32,7 +34,8 @@ enum class Int8Schedule { Unfused, Fused };
 
 class Int8Runtime {
  public:
-  Int8Runtime(vk::Context& context, QuantizedNetwork network, Int8Schedule schedule);
+  Int8Runtime(vk::Context& context, QuantizedNetwork network, Int8Schedule schedule,
+              bool keep_all_tensors = false);
   Int8Runtime(const Int8Runtime&) = delete;
   Int8Runtime& operator=(const Int8Runtime&) = delete;
 
@@ -40,8 +43,9 @@ class Int8Runtime {
   // returns the network outputs: dequantized floats, class indices (as floats) for ArgMax.
   std::vector<std::vector<float>> run(const std::vector<std::vector<float>>& inputs);
 
-  // After run(): a tensor as the CPU reference holds it (dense NCHW). Only for tensors in
-  // DRAM (materialized()); the fused schedule keeps some on chip.
+  // After run(): a tensor as the CPU reference holds it (dense NCHW). Only for tensors with a
+  // buffer of their own (materialized()): inputs, outputs, and with keep_all_tensors every
+  // tensor in DRAM (the fused schedule keeps some on chip).
   bool materialized(int tensor) const;
   std::vector<std::int8_t> tensor_int8(int tensor) const;
   std::vector<std::int32_t> tensor_index(int tensor) const;
@@ -52,6 +56,9 @@ class Int8Runtime {
   const QuantizedNetwork& network() const { return network_; }
   vk::Graph& graph() { return graph_; }
   const vk::Graph& graph() const { return graph_; }
+  // Bytes of the activation and index buffers (not weights, not the float staging).
+  std::size_t activation_bytes() const;
+  int activation_buffers() const { return static_cast<int>(activation_buffers_.size()); }
   // The seed's mode of each convolution in layer order ("00", "01", "10", "11").
   const std::vector<std::string>& conv_modes() const { return conv_modes_; }
 
@@ -59,7 +66,7 @@ class Int8Runtime {
   vk::Buffer& new_buffer(const std::string& name, std::size_t bytes, vk::Tier tier);
   vk::Kernel& new_kernel(vk::KernelDesc desc);
   vk::Buffer& upload_words(const std::string& name, const std::vector<std::int32_t>& words);
-  void build(Int8Schedule schedule);
+  void build(Int8Schedule schedule, bool keep_all_tensors);
   void add_conv(std::size_t layer, int mode, int written, const Layer* pool, const Layer* unpool);
   void add_layer(std::size_t layer);
 
@@ -69,6 +76,8 @@ class Int8Runtime {
   std::deque<vk::Buffer> buffers_;
   std::deque<vk::Kernel> kernels_;
   std::vector<vk::Buffer*> tensor_buffer_;  // null where the tensor stays on chip
+  std::vector<bool> own_buffer_;            // per tensor: no other tensor uses its buffer
+  std::vector<vk::Buffer*> activation_buffers_;
   std::vector<vk::Buffer*> input_staging_;
   std::vector<vk::Buffer*> output_buffer_;  // float for int8 outputs, the index buffer else
   vk::Buffer* dummy_ = nullptr;

@@ -93,7 +93,7 @@ void expect_gpu_equals_cpu(Int8Runtime& runtime, const std::vector<std::vector<f
 
 void expect_gpu_equals_cpu(const QuantizedNetwork& q, Int8Schedule schedule,
                            const std::vector<std::vector<float>>& inputs, const std::string& what) {
-  Int8Runtime runtime(vkslam::test::context(), q, schedule);
+  Int8Runtime runtime(vkslam::test::context(), q, schedule, /*keep_all_tensors=*/true);
   expect_gpu_equals_cpu(runtime, inputs, what);
 }
 
@@ -449,7 +449,7 @@ TEST(CnnInt8, FusedModesEqualUnfusedAndTheCpuReference) {
     const Network net = test_networks::small_segnet(8, 5, h, w, rng);
     const QuantizedNetwork q = calibrated(net, rng);
     const auto inputs = random_inputs(net, rng);
-    Int8Runtime fused(vkslam::test::context(), q, Int8Schedule::Fused);
+    Int8Runtime fused(vkslam::test::context(), q, Int8Schedule::Fused, /*keep_all_tensors=*/true);
     std::string modes;
     for (const auto& m : fused.conv_modes()) {
       modes += (modes.empty() ? "" : "-") + m;
@@ -469,7 +469,7 @@ TEST(CnnInt8, SegNetRunsTheSeedsModeSequenceInInt8WithTheBitsOfTheUnfusedRun) {
   const Network net = build_segnet(options);
   std::mt19937 rng(43);
   const QuantizedNetwork q = calibrated(net, rng);
-  Int8Runtime fused(vkslam::test::context(), q, Int8Schedule::Fused);
+  Int8Runtime fused(vkslam::test::context(), q, Int8Schedule::Fused, /*keep_all_tensors=*/true);
   std::string modes;
   for (const auto& m : fused.conv_modes()) {
     modes += (modes.empty() ? "" : "-") + m;
@@ -478,6 +478,28 @@ TEST(CnnInt8, SegNetRunsTheSeedsModeSequenceInInt8WithTheBitsOfTheUnfusedRun) {
   const auto inputs = random_inputs(net, rng);
   expect_gpu_equals_cpu(fused, inputs, "SegNet fused");
   expect_gpu_equals_cpu(q, Int8Schedule::Unfused, inputs, "SegNet unfused");
+}
+
+TEST(CnnInt8, SharedActivationBuffersGiveTheOutputsOfOneBufferPerTensor) {
+  std::mt19937 rng(47);
+  const std::vector<Network> nets{test_networks::small_segnet(8, 5, 16, 24, rng),
+                                  test_networks::mixed_ops(rng, ResizeMode::Nearest),
+                                  test_networks::pooling(rng)};
+  for (std::size_t n = 0; n < nets.size(); ++n) {
+    const QuantizedNetwork q = calibrated(nets[n], rng);
+    const auto inputs = random_inputs(nets[n], rng);
+    for (Int8Schedule schedule : {Int8Schedule::Fused, Int8Schedule::Unfused}) {
+      Int8Runtime shared(vkslam::test::context(), q, schedule);
+      Int8Runtime separate(vkslam::test::context(), q, schedule, /*keep_all_tensors=*/true);
+      shared.poison();
+      EXPECT_EQ(shared.run(inputs), int8_outputs(q, reference_int8(q, inputs))) << nets[n].name;
+      EXPECT_EQ(shared.run(inputs), separate.run(inputs)) << nets[n].name << ": second run";
+      EXPECT_LE(shared.activation_bytes(), separate.activation_bytes()) << nets[n].name;
+      if (n == 0) {  // SegNet's chain of layers reuses buffers
+        EXPECT_LT(shared.activation_buffers(), separate.activation_buffers());
+      }
+    }
+  }
 }
 
 TEST(CnnInt8, Int8FollowsFp32) {
