@@ -4,12 +4,15 @@
 #include <map>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "cli/command.hpp"
 #include "fpga/catalogue.hpp"
 #include "fpga/report.hpp"
+#include "pipelines/cnn/runtime.hpp"
+#include "pipelines/cnn/segnet.hpp"
 #include "pipelines/kfusion/kinect_fusion.hpp"
 #include "pipelines/orb/extractor.hpp"
 #include "pipelines/synth/renderer.hpp"
@@ -80,18 +83,65 @@ std::map<std::string, double> measure_seed_pipelines(vk::Context& context) {
   return medians;
 }
 
+// SegNet at the seed's 360x480 input, fp32 with the seed's fused mode sequence and random
+// weights (timing does not depend on their values), one timed run after a warm-up. The i-th
+// convolution step is the node of the design segnet/conv<i>; segnet/network is the whole run.
+std::map<std::string, double> measure_segnet(vk::Context& context) {
+  cnn::SegNetOptions segnet;
+  cnn::NetworkRuntime runtime(context, cnn::build_segnet(segnet));
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> value(-1, 1);
+  std::vector<float> image(3ULL * segnet.height * segnet.width);
+  for (float& v : image) {
+    v = value(rng);
+  }
+  std::map<std::string, double> measured;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::fprintf(stderr, "fpga-model: SegNet %dx%d on %s, %s run (about 1-2 minutes on a CPU)\n",
+                 segnet.height, segnet.width, context.info().name.c_str(),
+                 pass == 0 ? "warm-up" : "timed");
+    runtime.set_input(0, image);
+    runtime.run();
+  }
+  const std::vector<vk::NodeTiming> timings = runtime.graph().timings();
+  int conv = 0;
+  for (std::size_t i = 0; i < runtime.steps().size() && i < timings.size(); ++i) {
+    if (runtime.steps()[i].convolution) {
+      measured["segnet/conv" + std::to_string(++conv)] = timings[i].last_ms;
+    }
+  }
+  measured["segnet/network"] = runtime.graph().last_run_ms();
+  return measured;
+}
+
+bool selects(const std::vector<fpga::Design>& designs, const std::string& prefix) {
+  for (const fpga::Design& design : designs) {
+    if (design.name.starts_with(prefix)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 int run(const Options& options) {
   const std::vector<fpga::Design> designs =
       fpga::select_designs(fpga::catalogue(), options.board, options.design);
   std::map<std::string, double> measured;
   std::string device;
+  const bool segnet = selects(designs, "segnet/");
+  const bool seed_pipelines = selects(designs, "kfusion/") || selects(designs, "orb/");
   if (options.measure) {
     vk::Context context;
     device = context.info().name;
     if (!context.info().timestamps) {
       throw Error("--measure: " + device + " has no compute-queue timestamps to time kernels by");
     }
-    measured = measure_seed_pipelines(context);
+    if (seed_pipelines) {
+      measured = measure_seed_pipelines(context);
+    }
+    if (segnet) {
+      measured.merge(measure_segnet(context));
+    }
   }
   std::vector<fpga::ReportRow> rows;
   for (const fpga::Design& design : designs) {
@@ -102,11 +152,16 @@ int run(const Options& options) {
   const std::string text =
       options.json ? fpga::to_json(rows).dump(2) + "\n" : fpga::format_table(rows);
   std::fputs(text.c_str(), stdout);
-  if (options.measure && !options.json) {
+  if (options.measure && !options.json && seed_pipelines) {
     std::printf(
         "vulkan_ms: median GPU time of the node on %s over frames %u-%u of the synthetic world "
         "(640x480), at the seeds' settings\n",
         device.c_str(), kSteadyFrom, kMeasuredFrames - 1);
+  }
+  if (options.measure && !options.json && segnet) {
+    std::printf(
+        "vulkan_ms of segnet/*: fp32 SegNet at 360x480 in the seed's fused modes, random "
+        "weights, one run after a warm-up (the FPGA runs 8-bit)\n");
   }
   return 0;
 }
@@ -119,8 +174,9 @@ const Registration registration{{
       auto options = std::make_shared<Options>();
       app.add_flag("--json", options->json, "Print a JSON array of objects, one per design");
       app.add_flag("--measure", options->measure,
-                   "Also run KinectFusion and ORB at the seeds' settings on the current Vulkan "
-                   "device and put each node's measured GPU time beside its design");
+                   "Also run the selected designs' pipelines (KinectFusion, ORB, SegNet) at the "
+                   "seeds' settings on the current Vulkan device and put each node's measured "
+                   "GPU time beside its design (SegNet takes minutes on a CPU device)");
       app.add_option("--board", options->board,
                      "Only designs on this board: zcu102, zedboard, pynq-z1, arria10-gx1150, "
                      "arria10-sx660");
