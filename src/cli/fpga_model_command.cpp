@@ -128,7 +128,9 @@ int run(const Options& options) {
       fpga::select_designs(fpga::catalogue(), options.board, options.design);
   std::map<std::string, double> measured;
   std::string device;
-  const bool segnet = selects(designs, "segnet/");
+  // SegNet takes minutes on a CPU device: measured only when a filter asks for its designs.
+  const bool filtered = !options.board.empty() || !options.design.empty();
+  const bool segnet = filtered && selects(designs, "segnet/");
   const bool seed_pipelines = selects(designs, "kfusion/") || selects(designs, "orb/");
   if (options.measure) {
     vk::Context context;
@@ -158,6 +160,11 @@ int run(const Options& options) {
         "(640x480), at the seeds' settings\n",
         device.c_str(), kSteadyFrom, kMeasuredFrames - 1);
   }
+  if (options.measure && !options.json && !segnet && selects(designs, "segnet/")) {
+    std::printf(
+        "segnet/* not measured: add --design segnet (SegNet at 360x480 takes minutes on a "
+        "CPU device)\n");
+  }
   if (options.measure && !options.json && segnet) {
     std::printf(
         "vulkan_ms of segnet/*: fp32 SegNet at 360x480 in the seed's fused modes, random "
@@ -176,7 +183,8 @@ const Registration registration{{
       app.add_flag("--measure", options->measure,
                    "Also run the selected designs' pipelines (KinectFusion, ORB, SegNet) at the "
                    "seeds' settings on the current Vulkan device and put each node's measured "
-                   "GPU time beside its design (SegNet takes minutes on a CPU device)");
+                   "GPU time beside its design (SegNet only with --design or --board selecting it: "
+                   "it takes minutes on a CPU device)");
       app.add_option("--board", options->board,
                      "Only designs on this board: zcu102, zedboard, pynq-z1, arria10-gx1150, "
                      "arria10-sx660");
