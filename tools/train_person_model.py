@@ -19,6 +19,9 @@ SEQUENCES = (
     [("train", s, 70, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3))
      for s, m in zip(range(1, 19),
                      ["handheld", "xyz", "rpy", "halfsphere", "handheld", "static"] * 3)]
+    # Many short sequences: more rooms, textures and people than the first 18 long ones give.
+    + [("train", s, 24, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3))
+       for s, m in zip(range(19, 119), ["handheld", "xyz", "rpy", "halfsphere", "static"] * 20)]
     + [("val", 101, 40, 3, "handheld", "walking", 1.5), ("val", 102, 40, 2, "halfsphere", "walking", 1.0)]
     + [("test", 201, 60, 3, "handheld", "walking", 1.0),
        ("test", 202, 60, 4, "xyz", "walking", 1.5),
