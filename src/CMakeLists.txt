@@ -65,12 +65,14 @@ vkslam_library(vkslam_features ${src}/slam/features
 vkslam_library(vkslam_fastslam_run ${src}/slam/fastslam
                vkslam_fastslam vkslam_synth vkslam_eval vkslam_viz vkslam_util ${OpenCV_LIBS})
 vkslam_library(vkslam_synthetic ${src}/slam/synthetic vkslam_synth vkslam_datasets vkslam_viz)
+vkslam_library(vkslam_dsslam ${src}/slam/dsslam vkslam_features vkslam_segmentation vkslam_dense
+               vkslam_dynfilter vkslam_synthetic vkslam_report ${OpenCV_LIBS})
 
 # The CLI is one file per subcommand; each registers itself, so the sources are compiled straight
 # into the executable (a static library would drop the registrations).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${src}/cli/*.cpp)
 add_executable(vkslam ${cli_sources})
-target_link_libraries(vkslam PRIVATE vkslam_segmentation vkslam_fastslam_run vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
+target_link_libraries(vkslam PRIVATE vkslam_dsslam vkslam_segmentation vkslam_fastslam_run vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(vkslam vkslam_shaders)
 

@@ -50,6 +50,7 @@ if(TARGET vkslam_test_vulkan)
   vkslam_add_test_folder(fastslam pipelines/fastslam vkslam_test_vulkan vkslam_fastslam)
   vkslam_add_test_folder(fastslam_run slam/fastslam vkslam_test_vulkan vkslam_fastslam_run)
   vkslam_add_test_folder(features slam/features vkslam_test_vulkan vkslam_features vkslam_synthetic)
+  vkslam_add_test_folder(dsslam slam/dsslam vkslam_test_vulkan vkslam_dsslam vkslam_synthetic)
 endif()
 # The public API through libvkslam, linked as an outside program links it.
 vkslam_add_test_folder(api api vkslam::vkslam opencv_imgcodecs opencv_imgproc opencv_features2d)

@@ -32,8 +32,10 @@ void WorldOptions::add_to(CLI::App& app) {
                  "Camera motion: handheld, or as TUM fr3: static, xyz, rpy, halfsphere")
       ->check(CLI::IsMember({"handheld", "static", "xyz", "rpy", "halfsphere"}))
       ->capture_default_str();
-  app.add_option("--people-action", people_action, "What the people do: walking or sitting")
-      ->check(CLI::IsMember({"walking", "sitting"}))
+  app.add_option("--people-action", people_action,
+                 "What the people do: walking (round the table), sitting, or pacing (to and fro "
+                 "across the camera's view, close to it, as in TUM fr3 walking_*)")
+      ->check(CLI::IsMember({"walking", "sitting", "pacing"}))
       ->capture_default_str();
   app.add_option("--noise", noise, "Kinect-like depth noise and missing data: on or off")
       ->check(CLI::IsMember({"on", "off"}))

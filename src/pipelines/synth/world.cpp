@@ -153,7 +153,10 @@ PeopleAction parse_people_action(const std::string& name) {
   if (name == "sitting") {
     return PeopleAction::Sitting;
   }
-  throw Error("--people-action " + name + ": unknown action (walking, sitting)");
+  if (name == "pacing") {
+    return PeopleAction::Pacing;
+  }
+  throw Error("--people-action " + name + ": unknown action (walking, sitting, pacing)");
 }
 
 const char* motion_name(Motion motion) {
@@ -173,7 +176,15 @@ const char* motion_name(Motion motion) {
 }
 
 const char* people_action_name(PeopleAction action) {
-  return action == PeopleAction::Walking ? "walking" : "sitting";
+  switch (action) {
+    case PeopleAction::Walking:
+      return "walking";
+    case PeopleAction::Sitting:
+      return "sitting";
+    case PeopleAction::Pacing:
+      return "pacing";
+  }
+  return "?";
 }
 
 Scene make_scene(std::uint32_t seed) {
@@ -273,7 +284,7 @@ glm::dmat4 camera_pose(const Scene& scene, Motion motion, double t_s, double spe
 }
 
 std::vector<Capsule> pose_people(const Scene& scene, std::uint32_t people, PeopleAction action,
-                                 double t_s, double speed, std::uint32_t seed) {
+                                 double t_s, double speed, std::uint32_t seed, Motion motion) {
   const double t = t_s * speed;
   const glm::dvec3 c = table_center(scene);
   std::vector<Capsule> capsules;
@@ -288,6 +299,23 @@ std::vector<Capsule> pose_people(const Scene& scene, std::uint32_t people, Peopl
       double facing;
       chair(scene, k, &seat, &facing);
       add_body(capsules, person, seat + glm::dvec3(0, 0, 0.1), facing, 0.0, true, t + phase0);
+      continue;
+    }
+    if (action == PeopleAction::Pacing) {
+      // To and fro along x over a 2.4 m stretch, a triangle wave; the lines lie 1.2 m and 1.8 m
+      // from the station the fr3-like paths stand at (y = 0.45), or behind the table facing the
+      // half-sphere camera.
+      const double half_length = 1.2;
+      const double line_y =
+          motion == Motion::Halfsphere ? c.y + 0.7 + 0.5 * (k % 3) : 0.45 + 1.2 + 0.6 * (k % 3);
+      const double distance = walk_speed * t + phase0 / (2 * kPi) * 4 * half_length;
+      const double lap = std::fmod(distance, 4 * half_length);
+      const bool outward = lap < 2 * half_length;
+      const double x = outward ? lap - half_length : 3 * half_length - lap;
+      const double heading = outward ? 0.0 : kPi;
+      const double gait_phase = 2 * kPi * distance / 1.3;
+      const glm::dvec3 pelvis(c.x + x, line_y, 0.93 + 0.02 * std::cos(2 * gait_phase));
+      add_body(capsules, person, pelvis, heading, gait_phase, false, t);
       continue;
     }
     // Round the table on an ellipse between the camera's path and the walls.

@@ -17,7 +17,10 @@ struct Camera {
 
 // Camera motions that mirror TUM RGB-D fr3 sequences, plus a general hand-held path.
 enum class Motion { Handheld, Static, Xyz, Rpy, Halfsphere };
-enum class PeopleAction { Walking, Sitting };
+// Walking: round the table. Sitting: on the chairs, gesturing. Pacing: walking to and fro across
+// the camera's view close to it (1.2-1.8 m from the camera's station, behind the table for the
+// half-sphere path), so that they cover a good part of the picture as in TUM fr3 walking_*.
+enum class PeopleAction { Walking, Sitting, Pacing };
 
 Motion parse_motion(const std::string& name);  // throws vkslam::Error naming the value
 PeopleAction parse_people_action(const std::string& name);
@@ -80,7 +83,9 @@ Scene make_scene(std::uint32_t seed);
 glm::dmat4 camera_pose(const Scene& scene, Motion motion, double t_s, double speed);
 
 // The people's capsules at time t.
+// `motion` places the pacing people in front of the camera's path; the other actions ignore it.
 std::vector<Capsule> pose_people(const Scene& scene, std::uint32_t people, PeopleAction action,
-                                 double t_s, double speed, std::uint32_t seed);
+                                 double t_s, double speed, std::uint32_t seed,
+                                 Motion motion = Motion::Handheld);
 
 }  // namespace vkslam::synth

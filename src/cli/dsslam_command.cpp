@@ -1,0 +1,142 @@
+// `vkslam dsslam`: RGB-D feature odometry with DS-SLAM's removal of dynamic features (moving-
+// consistency check, person masks from the dataset or a network in parallel), optionally with
+// the KinectFusion map filtered the same way.
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+#include "cli/dataset_options.hpp"
+#include "slam/datasets/dataset.hpp"
+#include "slam/dsslam/dsslam_run.hpp"
+#include "util/error.hpp"
+
+namespace vkslam::cli {
+namespace {
+
+struct DsslamOptions {
+  std::string dataset;
+  std::string format = "auto";
+  std::string out;
+  std::string precision = "fp32";
+  slam::dsslam::DsslamRunOptions run;
+  bool json = false;
+};
+
+nlohmann::json stats(const slam::ErrorStatistics& s) {
+  return {{"rmse", s.rmse_m}, {"mean", s.mean_m}, {"median", s.median_m}, {"std", s.std_m}};
+}
+
+int run(DsslamOptions& o) {
+  o.run.precision = o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+  o.run.quiet = o.run.quiet || o.json;
+  const auto dataset = slam::open_dataset(o.dataset, o.format);
+  const slam::dsslam::DsslamRunSummary s = slam::dsslam::run_dsslam(*dataset, o.run, o.out);
+  nlohmann::json j = {{"out", o.out},
+                      {"segmentation", s.segmentation},
+                      {"precision", s.precision},
+                      {"device", s.device},
+                      {"frames", s.frames},
+                      {"tracked", s.tracked},
+                      {"lost", s.lost},
+                      {"keyframes", s.keyframes},
+                      {"wall_s", s.wall_s},
+                      {"frames_with_dynamic_regions", s.frames_with_dynamic_regions},
+                      {"median_keypoints", s.median_keypoints},
+                      {"median_removed", s.median_removed},
+                      {"median_ms",
+                       {{"moving_check", s.median_moving_check_ms},
+                        {"extract", s.median_extract_ms},
+                        {"wait", s.median_wait_ms},
+                        {"track", s.median_track_ms},
+                        {"segment", s.median_segment_ms},
+                        {"overlap", s.median_overlap_ms},
+                        {"frame", s.median_frame_ms}}}};
+  if (s.evaluation) {
+    j["ate"] = stats(s.evaluation->ate);
+    j["rpe"] = stats(s.evaluation->rpe);
+  }
+  if (s.dense_evaluation) {
+    j["dense_ate"] = stats(s.dense_evaluation->ate);
+  }
+  if (s.dense_unfiltered_evaluation) {
+    j["dense_unfiltered_ate"] = stats(s.dense_unfiltered_evaluation->ate);
+  }
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf(
+      "dsslam: %u frames, %u tracked, %u lost, %u keyframes, %.1f s; segmentation %s; median "
+      "%.0f keypoints, %.0f removed; dynamic regions in %u frames\n",
+      s.frames, s.tracked, s.lost, s.keyframes, s.wall_s, s.segmentation.c_str(),
+      s.median_keypoints, s.median_removed, s.frames_with_dynamic_regions);
+  if (s.evaluation) {
+    std::printf("ATE RMSE %.4f m, RPE RMSE %.4f m\n", s.evaluation->ate.rmse_m,
+                s.evaluation->rpe.rmse_m);
+  }
+  if (s.dense_evaluation && s.dense_unfiltered_evaluation) {
+    std::printf("dense: ATE RMSE %.4f m filtered, %.4f m unfiltered\n",
+                s.dense_evaluation->ate.rmse_m, s.dense_unfiltered_evaluation->ate.rmse_m);
+  }
+  std::printf("wrote %s/{trajectory.txt,timings.csv,report.html,features/%s}\n", o.out.c_str(),
+              o.run.dense ? ",dense/,dense_unfiltered/,dense_from_start.png" : "");
+  return 0;
+}
+
+const Registration registration{{
+    "dsslam",
+    "DS-SLAM: feature odometry with moving-consistency check and semantic removal of dynamic "
+    "features (person masks from the dataset or a network run in parallel); --dense adds "
+    "KinectFusion with dynamic filtering",
+    [](CLI::App& app) {
+      auto o = std::make_shared<DsslamOptions>();
+      slam::dsslam::DsslamRunOptions& r = o->run;
+      add_dataset_options(app, o->dataset, o->format, o->out);
+      app.add_option("--segmentation", r.segmentation,
+                     "Person masks: oracle (the dataset's mask/ folder), none (no filtering), or "
+                     "a model (builtin:person, file.onnx, file.tflite)")
+          ->capture_default_str();
+      app.add_option("--precision", o->precision,
+                     "The network's precision: fp32, or int8 (calibrated on the first frames)")
+          ->check(CLI::IsMember({"fp32", "int8"}))
+          ->capture_default_str();
+      app.add_flag("--dense", r.dense,
+                   "Also build the KinectFusion map with and without the dynamic filter and "
+                   "render both from the first pose");
+      app.add_option("--epipolar-threshold", r.moving.epipolar_threshold_px,
+                     "Epipolar distance (px) over which a tracked point is moving")
+          ->check(CLI::Range(0.01, 100.0))
+          ->capture_default_str();
+      app.add_option("--min-moving-points", r.min_moving_points,
+                     "Moving points that make a person region dynamic")
+          ->check(CLI::Range(1, 100000))
+          ->capture_default_str();
+      app.add_option("--expand-kernel", r.expansion.kernel_w,
+                     "The mask expansion's mean filter size (pixels, square)")
+          ->check(CLI::Range(1, 255))
+          ->capture_default_str();
+      app.add_option("--expand-beta", r.expansion.beta,
+                     "The mask expansion's threshold on the mean-filtered mask")
+          ->check(CLI::Range(0.0f, 1.0f))
+          ->capture_default_str();
+      app.add_option("--keyframe-inliers", r.odometry.keyframe_min_inliers,
+                     "Inliers under which the frame becomes the keyframe")
+          ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
+          ->capture_default_str();
+      app.add_option("--nfeatures", r.orb.features, "ORB keypoints per frame at most")
+          ->check(CLI::Range(10, 100000))
+          ->capture_default_str();
+      app.add_option("--frames", r.max_frames, "Process at most N frames (0: all)")
+          ->check(CLI::Range(0u, 10000000u));
+      app.add_flag("--quiet", r.quiet, "No progress on stderr");
+      app.add_flag("--json", o->json, "Print the summary as JSON");
+      return [o] {
+        o->run.expansion.kernel_h = o->run.expansion.kernel_w;
+        return run(*o);
+      };
+    },
+}};
+
+}  // namespace
+}  // namespace vkslam::cli

@@ -1,0 +1,70 @@
+// `vkslam dsslam-tables`: the DS-SLAM seed's Tables 4 and 5 regenerated on the synthetic world.
+#include <cstdio>
+#include <memory>
+
+#include "cli/command.hpp"
+#include "cli/number_list.hpp"
+#include "slam/dsslam/dsslam_tables.hpp"
+#include "util/error.hpp"
+
+namespace vkslam::cli {
+namespace {
+
+struct TablesCommandOptions {
+  std::string out;
+  std::vector<std::string> sequences, methods;
+  slam::dsslam::TablesOptions tables;
+  bool json = false;
+};
+
+int run(TablesCommandOptions& o) {
+  if (o.out.empty()) {
+    throw Error("--out: an output folder is required");
+  }
+  o.tables.sequences = o.sequences;
+  o.tables.methods = o.methods;
+  o.tables.quiet = o.tables.quiet || o.json;
+  const auto entries = slam::dsslam::run_dsslam_tables(o.tables, o.out);
+  if (o.json) {
+    std::printf("%s\n", slam::dsslam::tables_json(entries).dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s", slam::dsslam::format_tables_markdown(entries).c_str());
+  std::printf("wrote %s/{tables.md,tables.json,ate_rmse.png,sequences/,runs/}\n", o.out.c_str());
+  return 0;
+}
+
+const Registration registration{{
+    "dsslam-tables",
+    "The DS-SLAM seed's Tables 4 and 5 (ATE, RPE) on five synthetic fr3-like sequences: no "
+    "filtering, oracle masks, the network in fp32 and int8",
+    [](CLI::App& app) {
+      auto o = std::make_shared<TablesCommandOptions>();
+      app.add_option("--out", o->out, "Output folder (replaced only when complete)")->required();
+      app.add_option("--width", o->tables.width, "Image width of the sequences")
+          ->check(CLI::Range(64u, 4096u))
+          ->capture_default_str();
+      app.add_option("--height", o->tables.height, "Image height of the sequences")
+          ->check(CLI::Range(48u, 4096u))
+          ->capture_default_str();
+      app.add_option("--frames", o->tables.frames, "Frames per sequence")
+          ->check(CLI::Range(10u, 100000u))
+          ->capture_default_str();
+      app.add_option("--seed", o->tables.seed, "Seed of the synthetic world")
+          ->capture_default_str();
+      app.add_option("--model", o->tables.model, "The person network for fp32 and int8")
+          ->capture_default_str();
+      app.add_option("--sequences", o->sequences,
+                     "Only these of walking_xyz, walking_static, walking_rpy, walking_halfsphere, "
+                     "sitting_static")
+          ->delimiter(',');
+      app.add_option("--methods", o->methods, "Only these of none, oracle, fp32, int8")
+          ->delimiter(',');
+      app.add_flag("--quiet", o->tables.quiet, "No progress on stderr");
+      app.add_flag("--json", o->json, "Print tables.json");
+      return [o] { return run(*o); };
+    },
+}};
+
+}  // namespace
+}  // namespace vkslam::cli

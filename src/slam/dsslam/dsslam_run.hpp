@@ -1,0 +1,78 @@
+#pragma once
+// `vkslam dsslam`: RGB-D feature odometry (slam/features) with DS-SLAM's dynamic-feature removal
+// over a dataset. Per frame:
+//
+//   segmentation thread   person mask of frame k: the dataset's mask/ (oracle), or a network on
+//                         a Vulkan context of its own (its own queue and fence), started before
+//                         frame k is tracked and waited for only when the mask is needed
+//   tracking thread       moving-consistency check (k-1 -> k, host, OpenCV), ORB extraction (GPU),
+//                         [wait for the mask], dynamic person regions, their expansion (the
+//                         dynamic filter's graph, GPU), removal of the features inside, matching
+//                         and RANSAC against the keyframe
+//
+// Writes trajectory.txt, timings.csv (a row a frame, a column a stage, with the segmentation's
+// start and end and its overlap with tracking), features/ (PNG: kept features green, removed
+// red) and report.html into a folder swapped in when complete; with `dense`, also dense/ and
+// dense_unfiltered/ (KinectFusion with and without the depth under the expanded masks zeroed)
+// and a render of both final volumes from the first camera pose.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipelines/cnn/segmenter.hpp"
+#include "pipelines/dynfilter/dynamic_filter.hpp"
+#include "slam/datasets/dataset.hpp"
+#include "slam/dsslam/moving_consistency.hpp"
+#include "slam/eval/evaluate.hpp"
+#include "slam/features/feature_odometry.hpp"
+#include "vk/context.hpp"
+
+namespace vkslam::slam::dsslam {
+
+struct DsslamRunOptions {
+  std::string segmentation = "oracle";  // none, oracle, or a model (load_segmentation_model)
+  cnn::Precision precision = cnn::Precision::Fp32;
+  OrbOptions orb;
+  MatchOptions match;
+  FeatureOdometryOptions odometry;
+  MovingCheckOptions moving;
+  int min_moving_points = 2;                 // moving points that make a person region dynamic
+  dynfilter::DynamicFilterConfig expansion;  // eq. 4-5's mean filter and threshold
+  bool dense = false;
+  std::uint32_t max_frames = 0;      // 0: all
+  std::uint32_t feature_frames = 4;  // frames drawn into features/
+  bool quiet = false;
+};
+
+struct DsslamRunSummary {
+  std::string dataset;
+  std::string segmentation;  // "none", "oracle" or the model's spec
+  std::string precision;     // the network's, or "-"
+  std::string device;
+  std::uint32_t frames = 0, tracked = 0, lost = 0, keyframes = 0;
+  double wall_s = 0;
+  double median_keypoints = 0, median_removed = 0, median_inliers = 0;
+  double median_moving_points = 0;
+  std::uint32_t frames_with_dynamic_regions = 0;
+  double median_moving_check_ms = 0, median_extract_ms = 0, median_wait_ms = 0;
+  double median_removal_ms = 0, median_match_ms = 0, median_track_ms = 0;
+  double median_segment_ms = 0, median_overlap_ms = 0, median_frame_ms = 0;
+  std::optional<TrajectoryEvaluation> evaluation;
+  std::optional<TrajectoryEvaluation> dense_evaluation, dense_unfiltered_evaluation;
+  std::vector<std::uint8_t> trajectory_png, features_png, dense_png;
+};
+
+// Throws vkslam::Error for a segmentation that cannot be had (oracle without a mask/ folder, a
+// model that does not load or has no person output), a dataset without frames or camera.
+// Tracking runs on `context` (else a context of its own); a network always on a second one.
+DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& options,
+                            const std::filesystem::path& out_dir, vk::Context* context = nullptr);
+
+// The frame with the kept features in green and the removed ones in red, the removal mask's
+// outline in yellow.
+cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint>& kept,
+                              const std::vector<cv::KeyPoint>& removed,
+                              const cv::Mat& removal_mask);
+
+}  // namespace vkslam::slam::dsslam

@@ -1,0 +1,282 @@
+#include "slam/dsslam/dsslam_tables.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "slam/datasets/dataset.hpp"
+#include "slam/synthetic/synthetic_sequence.hpp"
+#include "slam/viz/viz.hpp"
+#include "util/error.hpp"
+#include "util/files.hpp"
+#include "vk/context.hpp"
+
+namespace vkslam::slam::dsslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.4f", v);
+  return text;
+}
+
+nlohmann::json stats_json(const ErrorStatistics& s) {
+  return {{"rmse", s.rmse_m}, {"mean", s.mean_m}, {"median", s.median_m}, {"std", s.std_m}};
+}
+
+template <typename T>
+std::vector<T> chosen(const std::vector<T>& all, const std::vector<std::string>& names,
+                      const char* what, const auto& name_of) {
+  if (names.empty()) {
+    return all;
+  }
+  std::vector<T> out;
+  for (const std::string& n : names) {
+    const auto it =
+        std::find_if(all.begin(), all.end(), [&](const T& t) { return name_of(t) == n; });
+    if (it == all.end()) {
+      std::string known;
+      for (const T& t : all) {
+        known += (known.empty() ? "" : ", ") + name_of(t);
+      }
+      throw Error(std::string(what) + " " + n + ": unknown (have " + known + ")");
+    }
+    out.push_back(*it);
+  }
+  return out;
+}
+
+const std::map<std::string, std::string>& method_labels() {
+  static const std::map<std::string, std::string> labels{{"none", "no filtering"},
+                                                         {"oracle", "DS-SLAM, ground-truth masks"},
+                                                         {"fp32", "DS-SLAM, network fp32"},
+                                                         {"int8", "DS-SLAM, network int8"}};
+  return labels;
+}
+
+}  // namespace
+
+const std::vector<TableSequence>& table_sequences() {
+  using synth::Motion;
+  using synth::PeopleAction;
+  static const std::vector<TableSequence> all{
+      {"walking_xyz", Motion::Xyz, PeopleAction::Pacing},
+      {"walking_static", Motion::Static, PeopleAction::Pacing},
+      {"walking_rpy", Motion::Rpy, PeopleAction::Pacing},
+      {"walking_halfsphere", Motion::Halfsphere, PeopleAction::Pacing},
+      {"sitting_static", Motion::Static, PeopleAction::Sitting}};
+  return all;
+}
+
+const std::vector<std::string>& table_methods() {
+  static const std::vector<std::string> all{"none", "oracle", "fp32", "int8"};
+  return all;
+}
+
+std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs::path& out_dir) {
+  const auto sequences = chosen(table_sequences(), options.sequences, "--sequences",
+                                [](const TableSequence& s) { return s.name; });
+  const auto methods =
+      chosen(table_methods(), options.methods, "--methods", [](const std::string& m) { return m; });
+  util::StagedDirectory out(out_dir);
+  std::vector<TableEntry> entries;
+  {
+    vk::Context context;
+    for (const TableSequence& s : sequences) {
+      synth::WorldConfig world;
+      world.camera.width = options.width;
+      world.camera.height = options.height;
+      world.camera.fx = 481.2 * options.width / 640.0;
+      world.camera.fy = 480.0 * options.height / 480.0;
+      world.camera.cx = (options.width - 1) / 2.0;
+      world.camera.cy = (options.height - 1) / 2.0;
+      world.frames = options.frames;
+      world.seed = options.seed;
+      world.people = 2;
+      world.motion = s.motion;
+      world.people_action = s.action;
+      world.noise = true;
+      if (!options.quiet) {
+        std::fprintf(stderr, "dsslam-tables: rendering %s\n", s.name.c_str());
+      }
+      write_synthetic_sequence(context, world, out.path() / "sequences" / s.name, options.quiet);
+    }
+  }
+  for (const TableSequence& s : sequences) {
+    const auto dataset = open_dataset(out.path() / "sequences" / s.name);
+    for (const std::string& m : methods) {
+      DsslamRunOptions run = options.run;
+      run.quiet = options.quiet;
+      run.dense = false;
+      if (m == "none" || m == "oracle") {
+        run.segmentation = m;
+      } else {
+        run.segmentation = options.model;
+        run.precision = m == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+      }
+      if (!options.quiet) {
+        std::fprintf(stderr, "dsslam-tables: %s, %s\n", s.name.c_str(), m.c_str());
+      }
+      const DsslamRunSummary r = run_dsslam(*dataset, run, out.path() / "runs" / s.name / m);
+      if (!r.evaluation) {
+        throw Error(s.name + ": the synthetic sequence has no ground truth");
+      }
+      entries.push_back(
+          {s.name, m, r.evaluation->ate, r.evaluation->rpe, r.frames, r.tracked, r.lost, r.wall_s});
+    }
+  }
+  util::write_text_atomic(out.path() / "tables.md", format_tables_markdown(entries));
+  util::write_text_atomic(out.path() / "tables.json", tables_json(entries).dump(2) + "\n");
+  util::write_file_atomic(out.path() / "ate_rmse.png", viz::encode_png(ate_bar_chart(entries)));
+  out.commit();
+  return entries;
+}
+
+std::string format_tables_markdown(const std::vector<TableEntry>& entries) {
+  std::vector<std::string> sequences, methods;
+  for (const TableEntry& e : entries) {
+    if (std::find(sequences.begin(), sequences.end(), e.sequence) == sequences.end()) {
+      sequences.push_back(e.sequence);
+    }
+    if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) {
+      methods.push_back(e.method);
+    }
+  }
+  const auto find = [&](const std::string& s, const std::string& m) -> const TableEntry* {
+    for (const TableEntry& e : entries) {
+      if (e.sequence == s && e.method == m) {
+        return &e;
+      }
+    }
+    return nullptr;
+  };
+  std::ostringstream md;
+  const auto table = [&](const char* title, bool ate) {
+    md << "## " << title << "\n\nMetres. Methods: ";
+    for (std::size_t k = 0; k < methods.size(); ++k) {
+      const auto label = method_labels().find(methods[k]);
+      md << (k ? "; " : "") << methods[k] << " = "
+         << (label != method_labels().end() ? label->second : methods[k]);
+    }
+    md << ".\n\n| Sequence |";
+    for (const std::string& m : methods) {
+      md << " " << m << " RMSE | " << m << " mean | " << m << " median | " << m << " S.D. |";
+    }
+    md << "\n|---|";
+    for (std::size_t k = 0; k < methods.size(); ++k) {
+      md << "---:|---:|---:|---:|";
+    }
+    md << "\n";
+    for (const std::string& s : sequences) {
+      md << "| " << s << " |";
+      for (const std::string& m : methods) {
+        const TableEntry* e = find(s, m);
+        if (!e) {
+          md << " - | - | - | - |";
+          continue;
+        }
+        const ErrorStatistics& x = ate ? e->ate : e->rpe;
+        md << " " << number(x.rmse_m) << " | " << number(x.mean_m) << " | " << number(x.median_m)
+           << " | " << number(x.std_m) << " |";
+      }
+      md << "\n";
+    }
+    md << "\n";
+  };
+  md << "# DS-SLAM on the synthetic world (the seed's Tables 4 and 5)\n\n";
+  table("Table 4: absolute trajectory error (ATE)", true);
+  table("Table 5: translational relative pose error (RPE, frame to frame)", false);
+  md << "## Ratios\n\n| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |\n"
+        "|---|---:|---:|---:|\n";
+  for (const std::string& s : sequences) {
+    const TableEntry* none = find(s, "none");
+    const TableEntry* oracle = find(s, "oracle");
+    const TableEntry* fp32 = find(s, "fp32");
+    const TableEntry* int8 = find(s, "int8");
+    const auto ratio = [](const TableEntry* a, const TableEntry* b) {
+      return a && b && b->ate.rmse_m > 0 ? number(a->ate.rmse_m / b->ate.rmse_m) : "-";
+    };
+    md << "| " << s << " | " << ratio(none, oracle) << " | " << ratio(none, fp32) << " | "
+       << ratio(int8, fp32) << " |\n";
+  }
+  return md.str();
+}
+
+nlohmann::json tables_json(const std::vector<TableEntry>& entries) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const TableEntry& e : entries) {
+    list.push_back({{"sequence", e.sequence},
+                    {"method", e.method},
+                    {"ate", stats_json(e.ate)},
+                    {"rpe", stats_json(e.rpe)},
+                    {"frames", e.frames},
+                    {"tracked", e.tracked},
+                    {"lost", e.lost},
+                    {"wall_s", e.wall_s}});
+  }
+  return list;
+}
+
+cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
+  std::vector<std::string> sequences, methods;
+  for (const TableEntry& e : entries) {
+    if (std::find(sequences.begin(), sequences.end(), e.sequence) == sequences.end()) {
+      sequences.push_back(e.sequence);
+    }
+    if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) {
+      methods.push_back(e.method);
+    }
+  }
+  const int width = 900, height = 420, left = 70, right = 20, top = 50, bottom = 70;
+  cv::Mat chart(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double lo = -3, hi = 1;  // log10 metres: 1 mm to 10 m
+  const auto y_of = [&](double metres) {
+    const double l = std::clamp(std::log10(std::max(metres, 1e-6)), lo, hi);
+    return static_cast<int>(height - bottom - (l - lo) / (hi - lo) * (height - top - bottom));
+  };
+  for (int e = static_cast<int>(lo); e <= static_cast<int>(hi); ++e) {
+    const int y = y_of(std::pow(10.0, e));
+    cv::line(chart, {left, y}, {width - right, y}, cv::Scalar(220, 220, 220), 1);
+    char label[16];
+    std::snprintf(label, sizeof(label), "1e%d m", e);
+    cv::putText(chart, label, {5, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
+  }
+  const std::vector<cv::Scalar> colors{
+      {60, 60, 220}, {60, 170, 60}, {200, 120, 40}, {40, 160, 220}};
+  const double group = static_cast<double>(width - left - right) /
+                       static_cast<double>(std::max<std::size_t>(1, sequences.size()));
+  const double bar = group * 0.8 / static_cast<double>(std::max<std::size_t>(1, methods.size()));
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    const int x0 = left + static_cast<int>(s * group + group * 0.1);
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      for (const TableEntry& e : entries) {
+        if (e.sequence != sequences[s] || e.method != methods[m]) {
+          continue;
+        }
+        const int x = x0 + static_cast<int>(m * bar);
+        cv::rectangle(chart, cv::Point(x, y_of(e.ate.rmse_m)),
+                      cv::Point(x + static_cast<int>(bar) - 2, height - bottom),
+                      colors[m % colors.size()], cv::FILLED);
+      }
+    }
+    cv::putText(chart, sequences[s], {x0, height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                cv::Scalar(0, 0, 0));
+  }
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const int x = left + static_cast<int>(m) * 200;
+    cv::rectangle(chart, {x, height - 28}, {x + 14, height - 14}, colors[m % colors.size()],
+                  cv::FILLED);
+    cv::putText(chart, methods[m], {x + 20, height - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0));
+  }
+  cv::putText(chart, "ATE RMSE (log scale): synthetic fr3-like sequences", {left, 30},
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
+  return chart;
+}
+
+}  // namespace vkslam::slam::dsslam

@@ -1,0 +1,55 @@
+#pragma once
+// The DS-SLAM seed's Tables 4 (ATE) and 5 (translational RPE) on the synthetic world: five
+// sequences mirroring TUM fr3 walking_xyz, walking_static, walking_rpy, walking_halfsphere and
+// sitting_static (the same camera motions, two people pacing close to the camera or sitting,
+// Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering from the world's
+// ground-truth person masks (oracle), and from the person network in fp32 and int8.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "pipelines/synth/world.hpp"
+#include "slam/dsslam/dsslam_run.hpp"
+#include "slam/eval/evaluate.hpp"
+
+namespace vkslam::slam::dsslam {
+
+struct TableSequence {
+  std::string name;  // "walking_xyz"
+  synth::Motion motion;
+  synth::PeopleAction action;
+};
+const std::vector<TableSequence>& table_sequences();
+const std::vector<std::string>& table_methods();  // none, oracle, fp32, int8
+
+struct TablesOptions {
+  std::uint32_t width = 320, height = 240, frames = 300;
+  std::uint32_t seed = 1;
+  std::string model = "builtin:person";
+  std::vector<std::string> sequences;  // empty: all five
+  std::vector<std::string> methods;    // empty: all four
+  DsslamRunOptions run;                // segmentation and precision set per method
+  bool quiet = false;
+};
+
+struct TableEntry {
+  std::string sequence, method;
+  ErrorStatistics ate, rpe;
+  std::uint32_t frames = 0, tracked = 0, lost = 0;
+  double wall_s = 0;
+};
+
+// Renders the sequences into out/sequences/, runs every method into out/runs/<sequence>/<method>/
+// and writes tables.md, tables.json and ate_rmse.png, into a folder swapped in when complete.
+// Throws vkslam::Error for an unknown sequence or method.
+std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options,
+                                          const std::filesystem::path& out_dir);
+
+std::string format_tables_markdown(const std::vector<TableEntry>& entries);
+nlohmann::json tables_json(const std::vector<TableEntry>& entries);
+// ATE RMSE per sequence and method as grouped bars on a log scale.
+cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries);
+
+}  // namespace vkslam::slam::dsslam

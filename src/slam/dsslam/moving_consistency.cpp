@@ -1,0 +1,127 @@
+#include "slam/dsslam/moving_consistency.hpp"
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "util/error.hpp"
+
+namespace vkslam::slam::dsslam {
+namespace {
+
+double patch_sad(const cv::Mat& a, const cv::Point2f& pa, const cv::Mat& b, const cv::Point2f& pb) {
+  const int ax = static_cast<int>(std::lround(pa.x)), ay = static_cast<int>(std::lround(pa.y));
+  const int bx = static_cast<int>(std::lround(pb.x)), by = static_cast<int>(std::lround(pb.y));
+  double sum = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const double d = static_cast<double>(a.at<std::uint8_t>(ay + dy, ax + dx)) -
+                       static_cast<double>(b.at<std::uint8_t>(by + dy, bx + dx));
+      sum += std::abs(d);
+    }
+  }
+  return sum;
+}
+
+bool inside(const cv::Point2f& p, const cv::Size& size, int border) {
+  const int b = std::max(border, 2);  // the 3x3 patch needs one pixel round the point's
+  return p.x >= b && p.y >= b && p.x < size.width - b && p.y < size.height - b;
+}
+
+}  // namespace
+
+std::vector<cv::Point2f> MovingCheckResult::moving_points() const {
+  std::vector<cv::Point2f> out;
+  for (std::size_t i = 0; i < current.size(); ++i) {
+    if (moving[i]) {
+      out.push_back(current[i]);
+    }
+  }
+  return out;
+}
+
+double epipolar_distance(const cv::Matx33d& F, const cv::Point2f& previous,
+                         const cv::Point2f& current) {
+  const cv::Vec3d line = F * cv::Vec3d(previous.x, previous.y, 1.0);
+  const double norm = std::hypot(line[0], line[1]);
+  if (!(norm > 0)) {
+    return 0;
+  }
+  return std::abs(line[0] * current.x + line[1] * current.y + line[2]) / norm;
+}
+
+std::vector<std::uint8_t> classify_moving(const cv::Matx33d& fundamental,
+                                          const std::vector<cv::Point2f>& previous,
+                                          const std::vector<cv::Point2f>& current,
+                                          double threshold_px, std::vector<double>* distances) {
+  if (previous.size() != current.size()) {
+    throw Error("moving-consistency check: " + std::to_string(previous.size()) +
+                " previous points but " + std::to_string(current.size()) + " current ones");
+  }
+  std::vector<std::uint8_t> moving(previous.size(), 0);
+  if (distances) {
+    distances->assign(previous.size(), 0.0);
+  }
+  for (std::size_t i = 0; i < previous.size(); ++i) {
+    const double d = epipolar_distance(fundamental, previous[i], current[i]);
+    moving[i] = d > threshold_px;
+    if (distances) {
+      (*distances)[i] = d;
+    }
+  }
+  return moving;
+}
+
+MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
+                                           const cv::Mat& current_gray,
+                                           const MovingCheckOptions& options) {
+  if (previous_gray.type() != CV_8UC1 || current_gray.type() != CV_8UC1 ||
+      previous_gray.size() != current_gray.size()) {
+    throw Error("moving-consistency check: the frames must be 8-bit grey images of one size");
+  }
+  MovingCheckResult result;
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(previous_gray, corners, options.max_corners, options.corner_quality,
+                          options.corner_min_distance_px, cv::noArray(), 3, options.harris, 0.04);
+  result.corners = corners.size();
+  if (corners.empty()) {
+    return result;
+  }
+  std::vector<cv::Point2f> tracked;
+  std::vector<std::uint8_t> status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(
+      previous_gray, current_gray, corners, tracked, status, error,
+      cv::Size(options.flow_window_px, options.flow_window_px), options.flow_levels,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+  const cv::Size size = previous_gray.size();
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    if (!status[i] || !inside(corners[i], size, options.border_px) ||
+        !inside(tracked[i], size, options.border_px)) {
+      continue;
+    }
+    if (patch_sad(previous_gray, corners[i], current_gray, tracked[i]) > options.max_patch_sad) {
+      continue;
+    }
+    result.previous.push_back(corners[i]);
+    result.current.push_back(tracked[i]);
+  }
+  result.moving.assign(result.previous.size(), 0);
+  result.epipolar_distance_px.assign(result.previous.size(), 0.0);
+  if (result.previous.size() < 8) {
+    return result;
+  }
+  const cv::Mat F = cv::findFundamentalMat(result.previous, result.current, cv::FM_RANSAC,
+                                           options.ransac_threshold_px, options.ransac_confidence);
+  if (F.rows != 3 || F.cols != 3) {
+    return result;
+  }
+  result.has_fundamental = true;
+  F.convertTo(cv::Mat(3, 3, CV_64F, result.fundamental.val), CV_64F);
+  result.moving = classify_moving(result.fundamental, result.previous, result.current,
+                                  options.epipolar_threshold_px, &result.epipolar_distance_px);
+  return result;
+}
+
+}  // namespace vkslam::slam::dsslam
