@@ -15,6 +15,7 @@
 #include "slam/datasets/dataset.hpp"
 #include "slam/datasets/image_io.hpp"
 #include "slam/dense/kfusion_run.hpp"
+#include "slam/dsslam/dsslam_run.hpp"
 #include "slam/fastslam/episode.hpp"
 #include "slam/features/orbvo_run.hpp"
 #include "slam/features/vulkan_frontend.hpp"
@@ -325,6 +326,55 @@ int run(const DemoOptions& options) {
     report.image_png(vo.matches_png, "A frame's matches to its keyframe (inliers of RANSAC)");
   }
 
+  // DS-SLAM on a short walking sequence (two people pacing close to the camera): the odometry
+  // without filtering and with the person network's masks, side by side.
+  synth::WorldConfig walking = config;
+  walking.frames = 90;
+  walking.people = 2;
+  walking.motion = synth::Motion::Xyz;
+  walking.people_action = synth::PeopleAction::Pacing;
+  walking.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  slam::write_synthetic_sequence(context, walking, out.path() / "dsslam" / "walking", true);
+  const auto walking_dataset = slam::open_dataset(out.path() / "dsslam" / "walking");
+  slam::dsslam::DsslamRunOptions ds;
+  ds.quiet = true;
+  ds.segmentation = "none";
+  const slam::dsslam::DsslamRunSummary ds_none =
+      slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "none", &context);
+  ds.segmentation = "builtin:person";
+  const slam::dsslam::DsslamRunSummary ds_net =
+      slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "network", &context);
+  report.section("DS-SLAM in a dynamic scene");
+  {
+    const auto ate = [](const slam::dsslam::DsslamRunSummary& r) {
+      return r.evaluation ? r.evaluation->ate.rmse_m : 0.0;
+    };
+    char ds_line[640];
+    std::snprintf(ds_line, sizeof(ds_line),
+                  "%u frames at 320x240 of two people pacing close to the camera (xyz motion). "
+                  "ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
+                  "moving-consistency check and the person network's masks (run on a second "
+                  "queue in parallel with tracking, median overlap %.1f of %.1f ms): ATE RMSE "
+                  "%.1f mm, median %.0f of %.0f features removed. Full reports: "
+                  "dsslam/none/report.html, dsslam/network/report.html.",
+                  ds_net.frames, ate(ds_none) * 1000, ds_net.median_overlap_ms,
+                  ds_net.median_segment_ms, ate(ds_net) * 1000, ds_net.median_removed,
+                  ds_net.median_keypoints);
+    report.paragraph(ds_line);
+    if (!ds_none.trajectory_png.empty() && !ds_net.trajectory_png.empty()) {
+      const cv::Mat a = cv::imdecode(ds_none.trajectory_png, cv::IMREAD_COLOR);
+      cv::Mat b = cv::imdecode(ds_net.trajectory_png, cv::IMREAD_COLOR);
+      cv::resize(b, b, a.size());
+      report.image_png(
+          slam::viz::encode_png(slam::viz::montage({a, b}, {"no filtering", "DS-SLAM"}, 2)),
+          "The walking sequence's odometry without (left) and with (right) DS-SLAM filtering");
+    }
+    if (!ds_net.features_png.empty()) {
+      report.image_png(ds_net.features_png,
+                       "Features kept (green) and removed (red) in the expanded dynamic regions");
+    }
+  }
+
   // FastSLAM 2.0's functional blocks over all particles, on its own simulated room.
   const slam::fastslam::DemoEpisode episode =
       slam::fastslam::run_demo_episode(context, out.path() / "fastslam");
@@ -376,6 +426,12 @@ int run(const DemoOptions& options) {
     std::printf(", ATE RMSE %.1f mm", vo.evaluation->ate.rmse_m * 1000);
   }
   std::printf("; orbvo/ has its report and trajectory\n");
+  if (ds_none.evaluation && ds_net.evaluation) {
+    std::printf(
+        "dsslam (walking, 90 frames): ATE RMSE %.1f mm without filtering, %.1f mm with "
+        "the person network; dsslam/ has both runs\n",
+        ds_none.evaluation->ate.rmse_m * 1000, ds_net.evaluation->ate.rmse_m * 1000);
+  }
   if (!people.iou.empty()) {
     std::printf("person network: median IoU %.3f against the world's masks over %zu frames\n",
                 util::median(people.iou), people.iou.size());

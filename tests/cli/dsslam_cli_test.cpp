@@ -1,0 +1,75 @@
+// `vkslam dsslam` and `vkslam dsslam-tables` run as a user would: outputs and --json on a small
+// walking sequence, and bad input (missing dataset, no mask/ folder for oracle, bad options,
+// unknown model) as one line, exit code 2, with nothing written.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "support/cli.hpp"
+
+namespace vkslam::test {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::HasSubstr;
+
+fs::path synth(const TempDir& dir, int frames) {
+  const fs::path seq = dir / "seq";
+  const CommandResult r = run_vkslam({"synth", "--out", seq.string(), "--frames",
+                                      std::to_string(frames), "--width", "320", "--height", "240",
+                                      "--motion", "xyz", "--people-action", "pacing", "--quiet"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return seq;
+}
+
+TEST(DsslamCli, WritesItsOutputsAndJson) {
+  const TempDir dir;
+  const fs::path seq = synth(dir, 6);
+  const fs::path out = dir / "out";
+  const CommandResult r = run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
+                                      "--segmentation", "oracle", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("frames"), 6);
+  EXPECT_EQ(j.at("segmentation"), "oracle");
+  EXPECT_TRUE(j.contains("ate") && j.contains("rpe")) << r.out;
+  EXPECT_GT(j.at("median_removed").get<double>(), 0) << r.out;
+  for (const char* file : {"trajectory.txt", "timings.csv", "report.html"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
+  }
+}
+
+TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
+  const TempDir dir;
+  const fs::path seq = synth(dir, 3);
+  const fs::path out = dir / "out";
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", (dir / "no-such-dataset").string(),
+                                    "--out", out.string()}),
+                        "no-such-dataset");
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
+                                    "--precision", "fp16"}),
+                        "--precision");
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
+                                    "--segmentation", (dir / "missing.onnx").string()}),
+                        "missing.onnx");
+  expect_one_line_error(
+      run_vkslam({"dsslam-tables", "--out", out.string(), "--sequences", "walking_sideways"}),
+      "walking_sideways");
+  // A dataset without its mask/ folder cannot give oracle masks.
+  fs::remove_all(seq / "mask");
+  fs::remove(seq / "mask.txt");
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string()}),
+                        "mask");
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    EXPECT_THAT(entry.path().filename().string(), testing::Not(HasSubstr("out"))) << entry.path();
+  }
+}
+
+}  // namespace
+}  // namespace vkslam::test
