@@ -302,12 +302,12 @@ std::vector<Capsule> pose_people(const Scene& scene, std::uint32_t people, Peopl
       continue;
     }
     if (action == PeopleAction::Pacing) {
-      // To and fro along x over a 2.4 m stretch, a triangle wave; the lines lie 1.0 m and 1.5 m
+      // To and fro along x over a 2.4 m stretch, a triangle wave; the lines lie 1.2 m and 1.8 m
       // from the station the fr3-like paths stand at (y = 0.45), or behind the table facing the
       // half-sphere camera.
       const double half_length = 1.2;
       const double line_y =
-          motion == Motion::Halfsphere ? c.y + 0.7 + 0.5 * (k % 3) : 0.45 + 1.0 + 0.5 * (k % 3);
+          motion == Motion::Halfsphere ? c.y + 0.7 + 0.5 * (k % 3) : 0.45 + 1.2 + 0.6 * (k % 3);
       const double distance = walk_speed * t + phase0 / (2 * kPi) * 4 * half_length;
       const double lap = std::fmod(distance, 4 * half_length);
       const bool outward = lap < 2 * half_length;

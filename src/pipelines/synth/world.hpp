@@ -18,7 +18,7 @@ struct Camera {
 // Camera motions that mirror TUM RGB-D fr3 sequences, plus a general hand-held path.
 enum class Motion { Handheld, Static, Xyz, Rpy, Halfsphere };
 // Walking: round the table. Sitting: on the chairs, gesturing. Pacing: walking to and fro across
-// the camera's view close to it (1.0-1.5 m from the camera's station, behind the table for the
+// the camera's view close to it (1.2-1.8 m from the camera's station, behind the table for the
 // half-sphere path), so that they cover a good part of the picture as in TUM fr3 walking_*.
 enum class PeopleAction { Walking, Sitting, Pacing };
 
