@@ -1,6 +1,7 @@
 // `vkslam demo`: the main job on the built-in synthetic default. Renders a short dynamic
 // sequence through the graph runtime, reads it back, and writes vkslam-out/report.html with the
 // frames, depth, masks, a plan of the trajectories, the graph's timings and the FPGA model.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -329,11 +330,14 @@ int run(const DemoOptions& options) {
   // DS-SLAM on a short walking sequence (two people pacing close to the camera): the odometry
   // without filtering and with the person network's masks, side by side.
   synth::WorldConfig walking = config;
-  walking.frames = 90;
+  // 90 frames at 320x240 for a full demo; a small demo (the tests') keeps its own small frames.
+  walking.frames = std::clamp(config.frames, 10u, 90u);
   walking.people = 2;
   walking.motion = synth::Motion::Xyz;
   walking.people_action = synth::PeopleAction::Pacing;
-  walking.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  if (config.camera.width >= 320 && config.camera.height >= 240) {
+    walking.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  }
   slam::write_synthetic_sequence(context, walking, out.path() / "dsslam" / "walking", true);
   const auto walking_dataset = slam::open_dataset(out.path() / "dsslam" / "walking");
   slam::dsslam::DsslamRunOptions ds;
@@ -351,15 +355,15 @@ int run(const DemoOptions& options) {
     };
     char ds_line[640];
     std::snprintf(ds_line, sizeof(ds_line),
-                  "%u frames at 320x240 of two people pacing close to the camera (xyz motion). "
+                  "%u frames at %ux%u of two people pacing close to the camera (xyz motion). "
                   "ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
                   "moving-consistency check and the person network's masks (run on a second "
                   "queue in parallel with tracking, median overlap %.1f of %.1f ms): ATE RMSE "
                   "%.1f mm, median %.0f of %.0f features removed. Full reports: "
                   "dsslam/none/report.html, dsslam/network/report.html.",
-                  ds_net.frames, ate(ds_none) * 1000, ds_net.median_overlap_ms,
-                  ds_net.median_segment_ms, ate(ds_net) * 1000, ds_net.median_removed,
-                  ds_net.median_keypoints);
+                  ds_net.frames, walking.camera.width, walking.camera.height, ate(ds_none) * 1000,
+                  ds_net.median_overlap_ms, ds_net.median_segment_ms, ate(ds_net) * 1000,
+                  ds_net.median_removed, ds_net.median_keypoints);
     report.paragraph(ds_line);
     if (!ds_none.trajectory_png.empty() && !ds_net.trajectory_png.empty()) {
       const cv::Mat a = cv::imdecode(ds_none.trajectory_png, cv::IMREAD_COLOR);
