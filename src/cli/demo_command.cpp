@@ -345,6 +345,9 @@ int run(const DemoOptions& options) {
   ds.segmentation = "none";
   const slam::dsslam::DsslamRunSummary ds_none =
       slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "none", &context);
+  ds.segmentation = "oracle";
+  const slam::dsslam::DsslamRunSummary ds_oracle =
+      slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "oracle", &context);
   ds.segmentation = "builtin:person";
   const slam::dsslam::DsslamRunSummary ds_net =
       slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "network", &context);
@@ -357,21 +360,25 @@ int run(const DemoOptions& options) {
     std::snprintf(ds_line, sizeof(ds_line),
                   "%u frames at %ux%u of two people pacing close to the camera (xyz motion). "
                   "ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
-                  "moving-consistency check and the person network's masks (run on a second "
-                  "queue in parallel with tracking, median overlap %.1f of %.1f ms): ATE RMSE "
-                  "%.1f mm, median %.0f of %.0f features removed. Full reports: "
-                  "dsslam/none/report.html, dsslam/network/report.html.",
+                  "moving-consistency check and the world's person masks: %.1f mm; with the "
+                  "person network's masks (run on a second queue in parallel with tracking, "
+                  "median overlap %.1f of %.1f ms): %.1f mm, median %.0f of %.0f features "
+                  "removed. Full reports: dsslam/{none,oracle,network}/report.html.",
                   ds_net.frames, walking.camera.width, walking.camera.height, ate(ds_none) * 1000,
-                  ds_net.median_overlap_ms, ds_net.median_segment_ms, ate(ds_net) * 1000,
-                  ds_net.median_removed, ds_net.median_keypoints);
+                  ate(ds_oracle) * 1000, ds_net.median_overlap_ms, ds_net.median_segment_ms,
+                  ate(ds_net) * 1000, ds_net.median_removed, ds_net.median_keypoints);
     report.paragraph(ds_line);
-    if (!ds_none.trajectory_png.empty() && !ds_net.trajectory_png.empty()) {
+    if (!ds_none.trajectory_png.empty() && !ds_oracle.trajectory_png.empty() &&
+        !ds_net.trajectory_png.empty()) {
       const cv::Mat a = cv::imdecode(ds_none.trajectory_png, cv::IMREAD_COLOR);
-      cv::Mat b = cv::imdecode(ds_net.trajectory_png, cv::IMREAD_COLOR);
+      cv::Mat b = cv::imdecode(ds_oracle.trajectory_png, cv::IMREAD_COLOR);
+      cv::Mat c = cv::imdecode(ds_net.trajectory_png, cv::IMREAD_COLOR);
       cv::resize(b, b, a.size());
+      cv::resize(c, c, a.size());
       report.image_png(
-          slam::viz::encode_png(slam::viz::montage({a, b}, {"no filtering", "DS-SLAM"}, 2)),
-          "The walking sequence's odometry without (left) and with (right) DS-SLAM filtering");
+          slam::viz::encode_png(slam::viz::montage(
+              {a, b, c}, {"no filtering", "DS-SLAM, world's masks", "DS-SLAM, network"}, 3)),
+          "The walking sequence's odometry without (left) and with DS-SLAM filtering");
     }
     if (!ds_net.features_png.empty()) {
       report.image_png(ds_net.features_png,
@@ -432,9 +439,11 @@ int run(const DemoOptions& options) {
   std::printf("; orbvo/ has its report and trajectory\n");
   if (ds_none.evaluation && ds_net.evaluation) {
     std::printf(
-        "dsslam (walking, 90 frames): ATE RMSE %.1f mm without filtering, %.1f mm with "
-        "the person network; dsslam/ has both runs\n",
-        ds_none.evaluation->ate.rmse_m * 1000, ds_net.evaluation->ate.rmse_m * 1000);
+        "dsslam (walking, %u frames): ATE RMSE %.1f mm without filtering, %.1f mm with the "
+        "world's masks, %.1f mm with the person network; dsslam/ has the runs\n",
+        walking.frames, ds_none.evaluation->ate.rmse_m * 1000,
+        ds_oracle.evaluation ? ds_oracle.evaluation->ate.rmse_m * 1000 : 0.0,
+        ds_net.evaluation->ate.rmse_m * 1000);
   }
   if (!people.iou.empty()) {
     std::printf("person network: median IoU %.3f against the world's masks over %zu frames\n",
