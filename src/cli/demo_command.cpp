@@ -331,7 +331,7 @@ int run(const DemoOptions& options) {
   // without filtering and with the person network's masks, side by side.
   synth::WorldConfig walking = config;
   // 90 frames at 320x240 for a full demo; a small demo (the tests') keeps its own small frames.
-  walking.frames = std::clamp(config.frames, 10u, 90u);
+  walking.frames = config.frames >= 30 ? 90 : 10;
   walking.people = 2;
   walking.motion = synth::Motion::Xyz;
   walking.people_action = synth::PeopleAction::Pacing;
