@@ -1,6 +1,7 @@
 // `vkslam demo`: the main job on the built-in synthetic default. Renders a short dynamic
 // sequence through the graph runtime, reads it back, and writes vkslam-out/report.html with the
 // frames, depth, masks, a plan of the trajectories, the graph's timings and the FPGA model.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "slam/datasets/dataset.hpp"
 #include "slam/datasets/image_io.hpp"
 #include "slam/dense/kfusion_run.hpp"
+#include "slam/dsslam/dsslam_run.hpp"
 #include "slam/fastslam/episode.hpp"
 #include "slam/features/orbvo_run.hpp"
 #include "slam/features/vulkan_frontend.hpp"
@@ -71,7 +73,7 @@ cv::Mat trajectory_plan(const synth::SyntheticRenderer& renderer) {
     const Eigen::Vector2d forward(pose[2].x, pose[2].y);
     camera.headings.push_back(forward.norm() > 1e-9 ? forward.normalized() : forward);
     const auto capsules = synth::pose_people(scene, config.people, config.people_action, t,
-                                             config.speed, config.seed);
+                                             config.speed, config.seed, config.motion);
     for (const synth::Capsule& c : capsules) {
       if (c.part == synth::kTorso) {
         people[c.person - 1].points.emplace_back(c.a.x, c.a.y);
@@ -325,6 +327,65 @@ int run(const DemoOptions& options) {
     report.image_png(vo.matches_png, "A frame's matches to its keyframe (inliers of RANSAC)");
   }
 
+  // DS-SLAM on a short walking sequence (two people pacing close to the camera): the odometry
+  // without filtering and with the person network's masks, side by side.
+  synth::WorldConfig walking = config;
+  // 90 frames at 320x240 for a full demo; a small demo (the tests') keeps its own small frames.
+  walking.frames = config.frames >= 30 ? 90 : 10;
+  walking.people = 2;
+  walking.motion = synth::Motion::Xyz;
+  walking.people_action = synth::PeopleAction::Pacing;
+  if (config.camera.width >= 320 && config.camera.height >= 240) {
+    walking.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  }
+  slam::write_synthetic_sequence(context, walking, out.path() / "dsslam" / "walking", true);
+  const auto walking_dataset = slam::open_dataset(out.path() / "dsslam" / "walking");
+  slam::dsslam::DsslamRunOptions ds;
+  ds.quiet = true;
+  ds.segmentation = "none";
+  const slam::dsslam::DsslamRunSummary ds_none =
+      slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "none", &context);
+  ds.segmentation = "oracle";
+  const slam::dsslam::DsslamRunSummary ds_oracle =
+      slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "oracle", &context);
+  ds.segmentation = "builtin:person";
+  const slam::dsslam::DsslamRunSummary ds_net =
+      slam::dsslam::run_dsslam(*walking_dataset, ds, out.path() / "dsslam" / "network", &context);
+  report.section("DS-SLAM in a dynamic scene");
+  {
+    const auto ate = [](const slam::dsslam::DsslamRunSummary& r) {
+      return r.evaluation ? r.evaluation->ate.rmse_m : 0.0;
+    };
+    char ds_line[640];
+    std::snprintf(ds_line, sizeof(ds_line),
+                  "%u frames at %ux%u of two people pacing close to the camera (xyz motion). "
+                  "ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
+                  "moving-consistency check and the world's person masks: %.1f mm; with the "
+                  "person network's masks (run on a second queue in parallel with tracking, "
+                  "median overlap %.1f of %.1f ms): %.1f mm, median %.0f of %.0f features "
+                  "removed. Full reports: dsslam/{none,oracle,network}/report.html.",
+                  ds_net.frames, walking.camera.width, walking.camera.height, ate(ds_none) * 1000,
+                  ate(ds_oracle) * 1000, ds_net.median_overlap_ms, ds_net.median_segment_ms,
+                  ate(ds_net) * 1000, ds_net.median_removed, ds_net.median_keypoints);
+    report.paragraph(ds_line);
+    if (!ds_none.trajectory_png.empty() && !ds_oracle.trajectory_png.empty() &&
+        !ds_net.trajectory_png.empty()) {
+      const cv::Mat a = cv::imdecode(ds_none.trajectory_png, cv::IMREAD_COLOR);
+      cv::Mat b = cv::imdecode(ds_oracle.trajectory_png, cv::IMREAD_COLOR);
+      cv::Mat c = cv::imdecode(ds_net.trajectory_png, cv::IMREAD_COLOR);
+      cv::resize(b, b, a.size());
+      cv::resize(c, c, a.size());
+      report.image_png(
+          slam::viz::encode_png(slam::viz::montage(
+              {a, b, c}, {"no filtering", "DS-SLAM, world's masks", "DS-SLAM, network"}, 3)),
+          "The walking sequence's odometry without (left) and with DS-SLAM filtering");
+    }
+    if (!ds_net.features_png.empty()) {
+      report.image_png(ds_net.features_png,
+                       "Features kept (green) and removed (red) in the expanded dynamic regions");
+    }
+  }
+
   // FastSLAM 2.0's functional blocks over all particles, on its own simulated room.
   const slam::fastslam::DemoEpisode episode =
       slam::fastslam::run_demo_episode(context, out.path() / "fastslam");
@@ -376,6 +437,14 @@ int run(const DemoOptions& options) {
     std::printf(", ATE RMSE %.1f mm", vo.evaluation->ate.rmse_m * 1000);
   }
   std::printf("; orbvo/ has its report and trajectory\n");
+  if (ds_none.evaluation && ds_net.evaluation) {
+    std::printf(
+        "dsslam (walking, %u frames): ATE RMSE %.1f mm without filtering, %.1f mm with the "
+        "world's masks, %.1f mm with the person network; dsslam/ has the runs\n",
+        walking.frames, ds_none.evaluation->ate.rmse_m * 1000,
+        ds_oracle.evaluation ? ds_oracle.evaluation->ate.rmse_m * 1000 : 0.0,
+        ds_net.evaluation->ate.rmse_m * 1000);
+  }
   if (!people.iou.empty()) {
     std::printf("person network: median IoU %.3f against the world's masks over %zu frames\n",
                 util::median(people.iou), people.iou.size());
