@@ -18,6 +18,16 @@ if(VKSLAM_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# AddressSanitizer + UndefinedBehaviorSanitizer over everything we compile (`make test-asan`, with
+# the suppressions and options in tools/sanitizers/). UBSan does not recover, so a report fails
+# the test that caused it.
+option(VKSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(VKSLAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # The build tree has the layout of an installed prefix: executables in build/bin, libvkslam in
 # build/lib, shaders in build/share/vkslam/shaders, so the runtime finds the shaders relative to
 # the binary that holds its code (the executable or libvkslam) in both.
@@ -56,6 +66,7 @@ include(cmake/Shaders.cmake)
 add_subdirectory(shaders)
 add_subdirectory(src)
 add_subdirectory(tools/offscreen_render)
+add_subdirectory(tools/soak)
 add_subdirectory(python)
 include(cmake/Install.cmake)
 

@@ -5,7 +5,7 @@ BUILD_TYPE ?= RelWithDebInfo
 # Warnings are errors in CI (CI=true) and whenever WERROR=ON is given.
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all bootstrap configure build test demo bench install screenshot format tidy clean
+.PHONY: all bootstrap configure build test test-asan soak demo bench install screenshot format tidy clean
 # Where `make install` puts bin/, lib/, include/, share/vkslam/shaders and the Python module.
 PREFIX ?= /usr/local
 
@@ -22,6 +22,29 @@ build: configure
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 300
+
+# The whole suite built with AddressSanitizer + UndefinedBehaviorSanitizer in its own build folder
+# (docs/reliability.md). lavapipe, LLVM and the Vulkan loader run in the test processes too: the
+# suppressions in tools/sanitizers/ name what is proven to be theirs. Python tests preload libasan
+# (tests/CMakeLists.txt). allocator_may_return_null: a failed allocation returns null as malloc
+# does, so that lavapipe's own out-of-memory path (VK_ERROR_OUT_OF_DEVICE_MEMORY) is what runs.
+ASAN_BUILD ?= build-asan
+SANITIZERS := $(CURDIR)/tools/sanitizers
+SANITIZER_ENV := ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1:suppressions=$(SANITIZERS)/asan.supp \
+	LSAN_OPTIONS=suppressions=$(SANITIZERS)/lsan.supp:print_suppressions=0 \
+	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+# Warnings are errors in the normal build only: under -fsanitize=address GCC 12 warns
+# -Wmaybe-uninitialized inside libstdc++'s <regex> (a false positive of the instrumentation).
+test-asan: bootstrap
+	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKSLAM_SANITIZE=ON -DVKSLAM_WERROR=OFF >/dev/null
+	@$(SANITIZER_ENV) cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -j $(JOBS) --timeout 900
+
+# Long KinectFusion (10,000 frames) and segmentation runs; fails when resident memory or the live
+# Vulkan objects grow after the warm-up. Writes $(BUILD)/soak/soak.{csv,png} (docs/reliability.md).
+SOAK_ARGS ?=
+soak: build
+	$(BUILD)/bin/vkslam_soak --out $(BUILD)/soak $(SOAK_ARGS)
 
 demo: build
 	$(BUILD)/bin/vkslam demo

@@ -78,12 +78,24 @@ add_test(NAME Package.InstallBuildAndRunExamples
 set_tests_properties(Package.InstallBuildAndRunExamples PROPERTIES
   ENVIRONMENT "VKSLAM_VALIDATION=1" TIMEOUT 300)
 
+# Under VKSLAM_SANITIZE the Python module is instrumented but python3 is not: the ASan runtime has
+# to be the first library in the process, so the Python tests preload it, and leak checking is
+# off for them (CPython's own allocations that live until exit would be reported; our code's
+# leaks are caught by the C++ tests, which run the same code with leak checking on).
+set(python_sanitizer_env "")
+if(VKSLAM_SANITIZE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(python_sanitizer_env
+      ";LD_PRELOAD=${libasan};ASAN_OPTIONS=detect_leaks=0:suppressions=${PROJECT_SOURCE_DIR}/tools/sanitizers/asan.supp")
+endif()
+
 # The Python module from the build tree, as the README says: PYTHONPATH=build/python.
 if(TARGET vkslam_python)
   add_test(NAME Python.Bindings
            COMMAND ${VKSLAM_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
   set_tests_properties(Python.Bindings PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1;VKSLAM_BIN=${CMAKE_BINARY_DIR}/bin/vkslam"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1;VKSLAM_BIN=${CMAKE_BINARY_DIR}/bin/vkslam${python_sanitizer_env}"
     TIMEOUT 300)
 endif()
 
@@ -106,7 +118,18 @@ if(TARGET vkslam_python)
            COMMAND ${VKSLAM_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python/tum_kfusion_orb.py
                    ${report_demo}/synthetic ${CMAKE_BINARY_DIR}/report-test/python-mesh.ply)
   set_tests_properties(Python.Example PROPERTIES FIXTURES_REQUIRED report_demo
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKSLAM_VALIDATION=1${python_sanitizer_env}"
     PASS_REGULAR_EXPRESSION "ORB: [1-9][0-9]* keypoints"
     FAIL_REGULAR_EXPRESSION "vulkan validation|Traceback" TIMEOUT 300)
+endif()
+
+# The soak (`make soak`, tools/soak) as a short smoke run: both phases, a few hundred frames, the
+# live Vulkan objects must stay constant (the resident-memory limit is loose at this length).
+if(TARGET vkslam_soak)
+  add_test(NAME Soak.Smoke
+           COMMAND ${CMAKE_BINARY_DIR}/bin/vkslam_soak --out ${CMAKE_BINARY_DIR}/soak-smoke
+                   --kfusion-frames 200 --segment-frames 20 --sequence-frames 10
+                   --sample-every 10 --warmup 0.5 --max-growth-mib 64)
+  set_tests_properties(Soak.Smoke PROPERTIES ENVIRONMENT "VKSLAM_VALIDATION=1"
+    PASS_REGULAR_EXPRESSION "kfusion: FLAT.*segment: FLAT" TIMEOUT 300)
 endif()

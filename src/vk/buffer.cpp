@@ -54,12 +54,22 @@ Buffer::Buffer(Context& context, std::string name, std::size_t size_bytes, Tier 
   if (size_ == 0) {
     throw Error(what + ": size is zero");
   }
+  constexpr const char* lower = "; lower the image size, volume resolution or network size";
   if (size_ > info.max_storage_buffer_range) {
     throw Error(what + ": larger than this device's maxStorageBufferRange (" +
-                mib(info.max_storage_buffer_range) + ")");
+                mib(info.max_storage_buffer_range) + ")" + lower);
   }
-  if (tier != Tier::Host && info.device_local_bytes > 0 && size_ > info.device_local_bytes) {
-    throw Error(what + ": larger than this device's memory (" + mib(info.device_local_bytes) + ")");
+  if (tier != Tier::Host && info.device_local_bytes > 0) {
+    if (size_ > info.device_local_bytes) {
+      throw Error(what + ": larger than this device's memory (" + mib(info.device_local_bytes) +
+                  ")" + lower);
+    }
+    const LiveObjects& live = context.live();
+    if (live.device_bytes + size_ > info.device_local_bytes) {
+      throw Error(what + ": with the " + mib(live.device_bytes) + " the other " +
+                  std::to_string(live.buffers) + " buffers hold, more than this device's memory (" +
+                  mib(info.device_local_bytes) + ")" + lower);
+    }
   }
 
   VkBufferCreateInfo create{};
@@ -68,7 +78,11 @@ Buffer::Buffer(Context& context, std::string name, std::size_t size_bytes, Tier 
   create.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                  VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   create.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  check(vkCreateBuffer(context.device(), &create, nullptr, &buffer_), what + ": vkCreateBuffer");
+  if (const VkResult created = vkCreateBuffer(context.device(), &create, nullptr, &buffer_);
+      created != VK_SUCCESS) {
+    buffer_ = VK_NULL_HANDLE;
+    check(created, what + ": vkCreateBuffer");
+  }
 
   VkMemoryRequirements requirements{};
   vkGetBufferMemoryRequirements(context.device(), buffer_, &requirements);
@@ -96,17 +110,25 @@ Buffer::Buffer(Context& context, std::string name, std::size_t size_bytes, Tier 
   alloc.memoryTypeIndex = *type;
   const VkResult result = vkAllocateMemory(context.device(), &alloc, nullptr, &memory_);
   if (result != VK_SUCCESS) {
+    memory_ = VK_NULL_HANDLE;
     release();
     check(result, what + " on " + info.name);
   }
-  check(vkBindBufferMemory(context.device(), buffer_, memory_, 0), what + ": vkBindBufferMemory");
-
-  const VkMemoryPropertyFlags flags = context.memory_type_flags(*type);
-  const bool may_map = tier == Tier::Host || !context.force_staging();
-  if (may_map && (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) &&
-      (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
-    check(vkMapMemory(context.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_),
-          what + ": vkMapMemory");
+  LiveObjects& live = context.live();
+  ++live.buffers;
+  (tier == Tier::Host ? live.host_bytes : live.device_bytes) += size_;
+  try {  // the destructor does not run for a constructor that throws
+    check(vkBindBufferMemory(context.device(), buffer_, memory_, 0), what + ": vkBindBufferMemory");
+    const VkMemoryPropertyFlags flags = context.memory_type_flags(*type);
+    const bool may_map = tier == Tier::Host || !context.force_staging();
+    if (may_map && (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) &&
+        (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
+      check(vkMapMemory(context.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_),
+            what + ": vkMapMemory");
+    }
+  } catch (...) {
+    release();
+    throw;
   }
 }
 
@@ -141,6 +163,9 @@ void Buffer::release() {
   }
   if (memory_) {
     vkFreeMemory(context_->device(), memory_, nullptr);
+    LiveObjects& live = context_->live();
+    --live.buffers;
+    (tier_ == Tier::Host ? live.host_bytes : live.device_bytes) -= size_;
   }
   buffer_ = VK_NULL_HANDLE;
   memory_ = VK_NULL_HANDLE;

@@ -43,4 +43,24 @@ const char* result_name(VkResult result) {
   }
 }
 
+std::string result_message(VkResult result, const std::string& what) {
+  std::string message = what + ": " + result_name(result);
+  switch (result) {
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY:
+      message += "; lower the image size, volume resolution or network size, or free the device";
+      break;
+    case VK_ERROR_OUT_OF_HOST_MEMORY:
+      message += "; lower the image size, volume resolution or network size, or free memory";
+      break;
+    case VK_ERROR_DEVICE_LOST:
+      message +=
+          "; the driver reset or lost the device (a kernel ran too long, or a driver fault): "
+          "rerun, with a smaller image, volume or network if it happens again";
+      break;
+    default:
+      break;
+  }
+  return message;
+}
+
 }  // namespace vkslam::vk

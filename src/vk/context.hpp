@@ -52,6 +52,17 @@ struct ContextOptions {
   static ContextOptions from_environment();
 };
 
+// Objects alive on a context that were made through the wrappers (Buffer, Kernel, Graph), and the
+// memory the live buffers hold. The soak samples them to find leaks; Buffer checks the device
+// heap against device_bytes. One context is used from one thread at a time, so plain counters.
+struct LiveObjects {
+  std::int64_t buffers = 0;
+  std::int64_t kernels = 0;
+  std::int64_t graphs = 0;
+  std::uint64_t device_bytes = 0;  // Dram and Channel buffers
+  std::uint64_t host_bytes = 0;    // Host buffers
+};
+
 // Lists every physical device Vulkan reports. Throws vkslam::Error when there is none.
 std::vector<DeviceInfo> list_devices();
 
@@ -66,6 +77,8 @@ class Context {
   bool validation() const { return validation_; }
   bool force_staging() const { return options_.force_staging; }
   std::uint64_t validation_message_count() const { return validation_messages_; }
+  const LiveObjects& live() const { return live_; }
+  LiveObjects& live() { return live_; }
 
   VkDevice device() const { return device_; }
   VkPhysicalDevice physical_device() const { return physical_device_; }
@@ -104,6 +117,7 @@ class Context {
   VkFence fence_ = VK_NULL_HANDLE;
   VkPhysicalDeviceMemoryProperties memory_properties_{};
   DeviceInfo info_;
+  LiveObjects live_;
 };
 
 }  // namespace vkslam::vk

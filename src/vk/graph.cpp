@@ -184,9 +184,12 @@ TierTraffic Node::traffic() const {
   return t;
 }
 
-Graph::Graph(Context& context, std::string name) : context_(&context), name_(std::move(name)) {}
+Graph::Graph(Context& context, std::string name) : context_(&context), name_(std::move(name)) {
+  ++context.live().graphs;
+}
 
 Graph::~Graph() {
+  --context_->live().graphs;
   VkDevice device = context_->device();
   if (command_buffer_) {
     vkFreeCommandBuffers(device, context_->command_pool(), 1, &command_buffer_);
@@ -209,7 +212,9 @@ Node& Graph::dispatch(std::string name, const Kernel& kernel, Groups groups) {
     if (g[i] == 0 || g[i] > info.max_workgroup_count[i]) {
       throw Error("graph '" + name_ + "', node '" + name + "': " + std::to_string(g[i]) +
                   " workgroups along axis " + std::to_string(i) + " (device allows 1.." +
-                  std::to_string(info.max_workgroup_count[i]) + ")");
+                  std::to_string(info.max_workgroup_count[i]) + ", maxComputeWorkGroupCount)" +
+                  (g[i] == 0 ? std::string()
+                             : ": lower the image size, volume resolution or network size"));
     }
   }
   Node& node = nodes_.emplace_back();

@@ -48,12 +48,15 @@ Kernel::Kernel(Context& context, KernelDesc desc) : context_(&context), desc_(st
   if (desc_.bram_bytes > info.max_shared_memory_bytes) {
     throw Error(what + ": its Bram tier needs " + std::to_string(desc_.bram_bytes) +
                 " bytes of shared memory; " + info.name + " has " +
-                std::to_string(info.max_shared_memory_bytes));
+                std::to_string(info.max_shared_memory_bytes) +
+                " (maxComputeSharedMemorySize): lower the tile, window or workgroup size that "
+                "sets it");
   }
   if (desc_.workgroup_invocations > info.max_workgroup_invocations) {
     throw Error(what + ": workgroup of " + std::to_string(desc_.workgroup_invocations) +
                 " invocations exceeds the device's " +
-                std::to_string(info.max_workgroup_invocations));
+                std::to_string(info.max_workgroup_invocations) +
+                " (maxComputeWorkGroupInvocations): lower the workgroup size");
   }
   if (desc_.push_constant_bytes > info.max_push_constants_bytes) {
     throw Error(what + ": " + std::to_string(desc_.push_constant_bytes) +
@@ -126,6 +129,7 @@ Kernel::Kernel(Context& context, KernelDesc desc) : context_(&context), desc_(st
     check(vkCreateComputePipelines(context.device(), VK_NULL_HANDLE, 1, &pipeline_info, nullptr,
                                    &pipeline_),
           what + ": vkCreateComputePipelines");
+    ++context.live().kernels;
   } catch (...) {
     release();
     throw;
@@ -148,6 +152,7 @@ void Kernel::release() {
   VkDevice device = context_->device();
   if (pipeline_) {
     vkDestroyPipeline(device, pipeline_, nullptr);
+    --context_->live().kernels;
   }
   if (layout_) {
     vkDestroyPipelineLayout(device, layout_, nullptr);

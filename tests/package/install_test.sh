@@ -31,6 +31,17 @@ config=$(find "$prefix" -name vkslamConfig.cmake | head -1)
 [[ -n $config ]] || fail "no vkslamConfig.cmake in the installed prefix"
 [[ ! -e $prefix/share/vkslam/shaders/test ]] || fail "the runtime tests' shaders were installed"
 
+# Under `make test-asan` libvkslam is built with AddressSanitizer: the programs built here without
+# it, and python3, need the ASan runtime loaded first, so it is preloaded for them (the Python
+# interpreter without leak checking: CPython's own allocations live until exit).
+preload=()
+python_preload=()
+asan_runtime=$(ldd "$libvkslam" | awk '/libasan/ {print $3}')
+if [[ -n $asan_runtime ]]; then
+  preload=(env "LD_PRELOAD=$asan_runtime")
+  python_preload=(env "LD_PRELOAD=$asan_runtime" "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0")
+fi
+
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S "$source/examples" -B "$work/examples" -DCMAKE_PREFIX_PATH="$prefix" \
@@ -51,7 +62,7 @@ cd "$work"  # nothing may depend on the working directory
   --out "$work/tum" --quiet >"$work/synth.log" 2>&1 || { cat "$work/synth.log"; fail "vkslam synth"; }
 check_log "$work/synth.log"
 
-"$work/examples/kfusion_tum" "$work/tum" "$work/mesh.ply" 8 128 >"$work/kfusion.log" 2>&1 ||
+"${preload[@]}" "$work/examples/kfusion_tum" "$work/tum" "$work/mesh.ply" 8 128 >"$work/kfusion.log" 2>&1 ||
   { cat "$work/kfusion.log"; fail "kfusion_tum failed"; }
 check_log "$work/kfusion.log"
 vertices=$(grep -a -m1 '^element vertex ' "$work/mesh.ply" | awk '{print $3}')
@@ -60,7 +71,7 @@ vertices=$(grep -a -m1 '^element vertex ' "$work/mesh.ply" | awk '{print $3}')
 grep -q "tracked 4 of 8 frames" "$work/kfusion.log" || fail "kfusion_tum lost track"
 
 rgb=$(awk '!/^#/ {print $2; exit}' "$work/tum/rgb.txt")
-"$work/examples/orb_image" "$work/tum/$rgb" "$work/keypoints.png" >"$work/orb.log" 2>&1 ||
+"${preload[@]}" "$work/examples/orb_image" "$work/tum/$rgb" "$work/keypoints.png" >"$work/orb.log" 2>&1 ||
   { cat "$work/orb.log"; fail "orb_image failed (or differs from cv::ORB)"; }
 check_log "$work/orb.log"
 grep -Eq "cv::ORB: ([0-9]+) keypoints; \1 of ours" "$work/orb.log" ||
@@ -69,7 +80,7 @@ grep -Eq "cv::ORB: ([0-9]+) keypoints; \1 of ours" "$work/orb.log" ||
 
 # A bad input is one line and exit code 2.
 set +e
-"$work/examples/kfusion_tum" "$work/nowhere" "$work/x.ply" >/dev/null 2>"$work/bad.log"
+"${preload[@]}" "$work/examples/kfusion_tum" "$work/nowhere" "$work/x.ply" >/dev/null 2>"$work/bad.log"
 rc=$?
 set -e
 [[ $rc -eq 2 ]] || fail "kfusion_tum on a missing folder exited $rc, expected 2"
@@ -79,7 +90,7 @@ module=$(find "$prefix" -name 'vkslam*.so' -path '*-packages*' | head -1)
 if [[ -z $module ]]; then
   echo "install test: no Python module installed (pybind11-dev missing); skipping its check"
 else
-  PYTHONPATH=$(dirname "$module") /usr/bin/python3 - "$prefix" <<'PY'
+  PYTHONPATH=$(dirname "$module") "${python_preload[@]}" /usr/bin/python3 - "$prefix" <<'PY'
 import os, sys
 import numpy as np
 import vkslam

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "util/error.hpp"
+#include "vk/limits.hpp"
 
 namespace vkslam::cnn {
 namespace {
@@ -227,10 +228,7 @@ void NetworkRuntime::allocate() {
   tensor_slot_.assign(n, -1);
   tensor_input_.assign(n, -1);
   for (std::size_t i = 0; i < network_.inputs.size(); ++i) {
-    const Tensor& t = network_.tensors[network_.inputs[i]];
     tensor_input_[network_.inputs[i]] = static_cast<int>(i);
-    inputs_.emplace_back(*context_, "cnn input " + t.name,
-                         std::max<std::size_t>(4, tensor_bytes(t)), vk::Tier::Host);
   }
   // Per step, the tensors it reads from and writes to memory (a fused step's inner tensors stay
   // in registers).
@@ -304,6 +302,12 @@ void NetworkRuntime::allocate() {
         release(t);  // written and never read: only its writer needs it
     }
   }
+  check_device_fits();
+  for (int input : network_.inputs) {
+    const Tensor& t = network_.tensors[input];
+    inputs_.emplace_back(*context_, "cnn input " + t.name,
+                         std::max<std::size_t>(4, tensor_bytes(t)), vk::Tier::Host);
+  }
   for (std::size_t k = 0; k < slots_.size(); ++k) {
     Slot& slot = *slots_[k];
     slot.buffer = vk::Buffer(
@@ -315,6 +319,33 @@ void NetworkRuntime::allocate() {
       throw Error("CNN runtime: output '" + network_.tensors[t].name + "' is never written");
     }
   }
+}
+
+void NetworkRuntime::check_device_fits() const {
+  std::uint64_t largest = 0;
+  std::uint64_t total = 0;
+  for (int input : network_.inputs) {
+    largest = std::max<std::uint64_t>(largest, tensor_bytes(network_.tensors[input]));
+  }
+  for (const auto& slot : slots_) {
+    largest = std::max<std::uint64_t>(largest, slot->bytes);
+    total += slot->bytes;
+  }
+  for (const Tensor& t : network_.tensors) {
+    if (t.constant) {
+      largest = std::max<std::uint64_t>(largest, t.data.size() * 4);
+      total += t.data.size() * 4;
+    }
+  }
+  std::string input = "its input";
+  if (!network_.inputs.empty()) {
+    const Tensor& t = network_.tensors[network_.inputs[0]];
+    input = "its input '" + t.name + "' (" + std::to_string(t.shape.n) + "x" +
+            std::to_string(t.shape.c) + "x" + std::to_string(t.shape.h) + "x" +
+            std::to_string(t.shape.w) + ")";
+  }
+  vk::require_memory(*context_, "CNN network '" + network_.name + "'", largest, total,
+                     "lower " + input + " or the layers' channel counts");
 }
 
 vk::Buffer& NetworkRuntime::buffer_of(int tensor) {

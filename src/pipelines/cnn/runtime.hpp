@@ -93,6 +93,9 @@ class NetworkRuntime {
   struct Slot;
   void plan_steps();
   void allocate();
+  // Before the activations and weights are allocated: they fit the device, else one line saying
+  // what to lower.
+  void check_device_fits() const;
   void build();
   vk::Buffer& buffer_of(int tensor);
   const vk::Kernel& make_kernel(vk::KernelDesc desc);

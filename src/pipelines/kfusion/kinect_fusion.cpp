@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "util/error.hpp"
+#include "vk/limits.hpp"
 
 namespace vkslam::kfusion {
 namespace {
@@ -33,6 +34,30 @@ void check_config(const KinectFusionConfig& c) {
   if (!(c.mu_m > 0)) {
     throw Error("--mu must be positive");
   }
+}
+
+// The volume is one buffer of resolution^3 voxels (4 bytes each): checked against the device
+// before anything is allocated, naming the largest resolution that fits.
+void check_device_fits(const vk::Context& context, const KinectFusionConfig& c) {
+  const std::uint64_t r = c.volume.resolution;
+  const std::uint64_t volume_bytes = r * r * r * 4;
+  const std::uint64_t range = context.info().max_storage_buffer_range;
+  const std::uint64_t heap = context.info().device_local_bytes;
+  const std::uint64_t budget = heap > 0 ? std::min(range, heap) : range;
+  std::uint64_t fits = 0;
+  while ((fits + kBrickVoxels) * (fits + kBrickVoxels) * (fits + kBrickVoxels) * 4 <= budget) {
+    fits += kBrickVoxels;
+  }
+  const std::uint64_t pixels = std::uint64_t{c.input.width / std::max(1u, c.compute_size_ratio)} *
+                               (c.input.height / std::max(1u, c.compute_size_ratio));
+  // The volume, its brick map, and the per-pixel maps (vertex and normal maps at 16 bytes, the
+  // pyramids and renders at 4).
+  const std::uint64_t total = volume_bytes +
+                              r * r * r / (kBrickVoxels * kBrickVoxels * kBrickVoxels) * 4 +
+                              pixels * (16 * 8 + 4 * 8);
+  const std::string lower = "lower --volume-resolution to " + std::to_string(fits) + " or less";
+  vk::require_memory(context, "kfusion: the TSDF volume of " + std::to_string(r) + "^3 voxels",
+                     volume_bytes, total, lower);
 }
 
 }  // namespace
@@ -186,7 +211,7 @@ struct KinectFusion::Impl {
 };
 
 KinectFusion::KinectFusion(vk::Context& context, KinectFusionConfig config)
-    : config_((check_config(config), std::move(config))),
+    : config_((check_config(config), check_device_fits(context, config), std::move(config))),
       impl_(std::make_unique<Impl>(context, config_)) {
   impl_->pose = initial_pose().matrix();
   impl_->raycast_pose = impl_->pose;
