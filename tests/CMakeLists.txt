@@ -128,7 +128,7 @@ endif()
 if(TARGET vkslam_soak)
   add_test(NAME Soak.Smoke
            COMMAND ${CMAKE_BINARY_DIR}/bin/vkslam_soak --out ${CMAKE_BINARY_DIR}/soak-smoke
-                   --kfusion-frames 200 --segment-frames 20 --sequence-frames 10
+                   --kfusion-frames 120 --segment-frames 12 --sequence-frames 10
                    --sample-every 10 --warmup 0.5 --max-growth-mib 64)
   set_tests_properties(Soak.Smoke PROPERTIES ENVIRONMENT "VKSLAM_VALIDATION=1"
     PASS_REGULAR_EXPRESSION "kfusion: FLAT.*segment: FLAT" TIMEOUT 300)

@@ -74,10 +74,23 @@ struct PhaseResult {
   std::string objects_change;
 };
 
-// Runs `step(frame)` `frames` times, sampling every `every` frames (and after the last).
+void write_csv(const std::filesystem::path& path, const std::vector<Sample>& samples) {
+  std::ostringstream csv;
+  csv << "phase,frame,seconds,rss_kib,buffers,kernels,graphs,device_bytes,host_bytes\n";
+  for (const Sample& s : samples) {
+    csv << s.phase << ',' << s.frame << ',' << s.seconds << ',' << s.rss_kib << ','
+        << s.live.buffers << ',' << s.live.kernels << ',' << s.live.graphs << ','
+        << s.live.device_bytes << ',' << s.live.host_bytes << '\n';
+  }
+  util::write_text_atomic(path, csv.str());
+}
+
+// Runs `step(frame)` `frames` times, sampling every `every` frames (and after the last). The
+// CSV is rewritten at every sample, so a run stopped early still leaves its figures.
 PhaseResult run_phase(const std::string& phase, vk::Context& context, std::uint32_t frames,
                       const Options& o, const std::function<void(std::uint32_t)>& step,
                       std::vector<Sample>& samples) {
+  const std::filesystem::path csv_path = std::filesystem::path(o.out) / "soak.csv";
   const auto start = std::chrono::steady_clock::now();
   const std::uint32_t warmup = std::max<std::uint32_t>(
       o.sample_every, static_cast<std::uint32_t>(frames * o.warmup_fraction));
@@ -101,6 +114,7 @@ PhaseResult run_phase(const std::string& phase, vk::Context& context, std::uint3
     s.rss_kib = resident_kib();
     s.live = context.live();
     samples.push_back(s);
+    write_csv(csv_path, samples);
     if (done < warmup) {
       continue;
     }
@@ -139,17 +153,6 @@ std::uint32_t ping_pong(std::uint32_t f, std::uint32_t n) {
   const std::uint32_t period = 2 * (n - 1);
   const std::uint32_t p = f % period;
   return p < n ? p : period - p;
-}
-
-void write_csv(const std::filesystem::path& path, const std::vector<Sample>& samples) {
-  std::ostringstream csv;
-  csv << "phase,frame,seconds,rss_kib,buffers,kernels,graphs,device_bytes,host_bytes\n";
-  for (const Sample& s : samples) {
-    csv << s.phase << ',' << s.frame << ',' << s.seconds << ',' << s.rss_kib << ','
-        << s.live.buffers << ',' << s.live.kernels << ',' << s.live.graphs << ','
-        << s.live.device_bytes << ',' << s.live.host_bytes << '\n';
-  }
-  util::write_text_atomic(path, csv.str());
 }
 
 // One panel per phase: resident memory (MiB, blue) and live buffers + kernels + graphs (red,
@@ -334,7 +337,6 @@ int main(int argc, char** argv) {
       phases.push_back(soak_segment(context, o, samples));
     }
     const std::filesystem::path out(o.out);
-    write_csv(out / "soak.csv", samples);
     write_plot(out / "soak.png", samples, phases);
     bool ok = true;
     for (const PhaseResult& r : phases) {

@@ -56,7 +56,7 @@ void check_device_fits(const vk::Context& context, const KinectFusionConfig& c) 
                               r * r * r / (kBrickVoxels * kBrickVoxels * kBrickVoxels) * 4 +
                               pixels * (16 * 8 + 4 * 8);
   const std::string lower = "lower --volume-resolution to " + std::to_string(fits) + " or less";
-  vk::require_memory(context, "kfusion: the TSDF volume of " + std::to_string(r) + "^3 voxels",
+  vk::require_memory(context, "KinectFusion's TSDF volume of " + std::to_string(r) + "^3 voxels",
                      volume_bytes, total, lower);
 }
 
