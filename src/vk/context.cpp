@@ -6,6 +6,10 @@
 #include <cstdlib>
 #include <cstring>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+#endif
+
 #include "util/error.hpp"
 #include "vk/check.hpp"
 
@@ -309,7 +313,27 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::debug_callback(
   return VK_FALSE;
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under `make test-asan` only: the loader unloads the driver and the layers when the instance
+// goes away, and LeakSanitizer, which reports at exit, can then no longer name the library that
+// made an allocation ("<unknown module>"), so the suppressions in tools/sanitizers/lsan.supp,
+// which match library names, could not apply. Loading them once more, never to be unloaded and
+// without exporting their symbols, keeps them named. A library that is not installed is skipped.
+static void keep_vulkan_libraries_loaded() {
+  static const bool loaded = [] {
+    for (const char* library : {"libvulkan_lvp.so", "libVkLayer_khronos_validation.so"}) {
+      dlopen(library, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+    }
+    return true;
+  }();
+  (void)loaded;
+}
+#endif
+
 Context::Context(ContextOptions options) : options_(std::move(options)) {
+#if defined(__SANITIZE_ADDRESS__)
+  keep_vulkan_libraries_loaded();
+#endif
   validation_ = options_.validation;
   VkDebugUtilsMessengerCreateInfoEXT messenger_info{};
   messenger_info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
