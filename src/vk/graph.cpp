@@ -432,7 +432,17 @@ void Graph::run() {
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const std::uint64_t begin = ticks[2 * i];
     const std::uint64_t end = ticks[2 * i + 1];
-    node_ms_[i].push_back(end >= begin ? static_cast<double>(end - begin) * ms_per_tick : 0.0);
+    const double ms = end >= begin ? static_cast<double>(end - begin) * ms_per_tick : 0.0;
+    NodeHistory& h = node_ms_[i];
+    if (h.recent.size() < kMedianWindow) {
+      h.recent.push_back(ms);
+    } else {
+      h.recent[h.next] = ms;
+    }
+    h.next = (h.next + 1) % kMedianWindow;
+    h.last_ms = ms;
+    h.total_ms += ms;
+    ++h.runs;
   }
 }
 
@@ -441,13 +451,12 @@ std::vector<NodeTiming> Graph::timings() const {
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     NodeTiming t;
     t.name = nodes_[i].name();
-    if (i < node_ms_.size() && !node_ms_[i].empty()) {
-      t.last_ms = node_ms_[i].back();
-      t.median_ms = util::median(node_ms_[i]);
-      for (double ms : node_ms_[i]) {
-        t.total_ms += ms;
-      }
-      t.runs = node_ms_[i].size();
+    if (i < node_ms_.size() && node_ms_[i].runs > 0) {
+      const NodeHistory& h = node_ms_[i];
+      t.last_ms = h.last_ms;
+      t.median_ms = util::median(h.recent);
+      t.total_ms = h.total_ms;
+      t.runs = h.runs;
     }
     out.push_back(t);
   }
@@ -456,10 +465,8 @@ std::vector<NodeTiming> Graph::timings() const {
 
 double Graph::last_run_ms() const {
   double total = 0;
-  for (const auto& ms : node_ms_) {
-    if (!ms.empty()) {
-      total += ms.back();
-    }
+  for (const NodeHistory& h : node_ms_) {
+    total += h.last_ms;
   }
   return total;
 }

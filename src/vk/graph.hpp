@@ -56,7 +56,7 @@ struct TierTraffic {
 struct NodeTiming {
   std::string name;
   double last_ms = 0;    // the latest run
-  double median_ms = 0;  // over every run so far
+  double median_ms = 0;  // over the latest runs (up to Graph::kMedianWindow)
   double total_ms = 0;   // the sum over every run so far
   std::size_t runs = 0;
 };
@@ -108,6 +108,8 @@ class Node {
 
 class Graph {
  public:
+  static constexpr std::size_t kMedianWindow = 1024;  // runs a node's median is taken over
+
   Graph(Context& context, std::string name);
   ~Graph();
   Graph(const Graph&) = delete;
@@ -143,7 +145,16 @@ class Graph {
   std::string name_;
   std::deque<Node> nodes_;
   std::vector<PlannedBarrier> barriers_;
-  std::vector<std::vector<double>> node_ms_;  // every run's time, per node
+  // Per node: the latest kMedianWindow times (a ring), and the sums over every run. Bounded, so
+  // that a graph replayed for hours keeps a flat memory footprint.
+  struct NodeHistory {
+    std::vector<double> recent;
+    std::size_t next = 0;
+    double last_ms = 0;
+    double total_ms = 0;
+    std::size_t runs = 0;
+  };
+  std::vector<NodeHistory> node_ms_;
   std::size_t runs_ = 0;
   bool recorded_ = false;
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;

@@ -286,6 +286,25 @@ TEST_F(GraphTest, TimesEveryNodeOnEveryRun) {
   EXPECT_NEAR(graph.last_run_ms(), timings[0].last_ms + timings[1].last_ms, 1e-9);
 }
 
+TEST_F(GraphTest, TimingHistoryStaysBoundedOverLongReplays) {
+  vk::Buffer a = make("a"), b = make("b");
+  vk::Graph graph(context, "long");
+  scale(graph, "only", a, b, 2);
+  const std::size_t runs = vk::Graph::kMedianWindow + 100;
+  double sum_of_last = 0;
+  for (std::size_t i = 0; i < runs; ++i) {
+    graph.run();
+    sum_of_last += graph.timings()[0].last_ms;
+  }
+  if (!context.info().timestamps) {
+    GTEST_SKIP() << context.info().name << " has no compute timestamps";
+  }
+  const vk::NodeTiming t = graph.timings()[0];
+  EXPECT_EQ(t.runs, runs);  // the sums cover every run, the median window only the latest
+  EXPECT_NEAR(t.total_ms, sum_of_last, 1e-9 * runs);
+  EXPECT_GT(t.median_ms, 0.0);
+}
+
 TEST_F(GraphTest, CountsBytesPerTier) {
   vk::Buffer a = make("a"), b = make("b", vk::Tier::Channel), c = make("c", vk::Tier::Host);
   vk::Graph graph(context, "traffic");
