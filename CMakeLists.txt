@@ -17,6 +17,17 @@ add_compile_options(-Wall -Wextra)
 if(VKSLAM_WERROR)
   add_compile_options(-Werror)
 endif()
+# The libFuzzer targets in fuzz/ (`make fuzz`): clang only, in a build folder of their own, with
+# everything compiled for coverage-guided fuzzing under AddressSanitizer and UBSan.
+option(VKSLAM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; its own build folder)" OFF)
+if(VKSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VKSLAM_FUZZ=ON needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The build tree has the layout of an installed prefix: executables in build/bin, libvkslam in
 # build/lib, shaders in build/share/vkslam/shaders, so the runtime finds the shaders relative to
@@ -57,6 +68,9 @@ add_subdirectory(shaders)
 add_subdirectory(src)
 add_subdirectory(tools/offscreen_render)
 add_subdirectory(python)
+if(VKSLAM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 include(cmake/Install.cmake)
 
 include(CTest)

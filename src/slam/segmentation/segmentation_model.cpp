@@ -45,12 +45,9 @@ std::array<float, 3> three_numbers(const nlohmann::json& j, const char* key, con
   return {v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
 }
 
-// Reads the model card beside `model` into `m`, if there is one.
-void apply_card(const fs::path& model, SegmentationModel& m) {
-  fs::path card = model;
-  card += ".json";
-  if (!fs::exists(card))
-    return;
+}  // namespace
+
+void apply_model_card(const fs::path& card, SegmentationModel& m) {
   try {
     const nlohmann::json j = nlohmann::json::parse(util::read_text(card));
     if (j.contains("description"))
@@ -82,6 +79,16 @@ void apply_card(const fs::path& model, SegmentationModel& m) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(card.string() + ": not a valid model card (" + e.what() + ")");
   }
+}
+
+namespace {
+
+// Reads the model card beside `model` into `m`, if there is one.
+void apply_card(const fs::path& model, SegmentationModel& m) {
+  fs::path card = model;
+  card += ".json";
+  if (fs::exists(card))
+    apply_model_card(card, m);
 }
 
 SegmentationModel load_file(const fs::path& path, const std::string& spec) {

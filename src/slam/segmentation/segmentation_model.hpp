@@ -35,6 +35,10 @@ struct SegmentationModel {
 // built-in, corrupt model or card, an operator the runtime lacks).
 SegmentationModel load_segmentation_model(const std::string& spec);
 
+// Reads a model card (the JSON above) into `model`'s options, description and labels. Throws
+// vkslam::Error naming the card and what is wrong.
+void apply_model_card(const std::filesystem::path& card, SegmentationModel& model);
+
 // The shipped models: VKSLAM_MODEL_DIR, else share/vkslam/models beside the shaders.
 std::filesystem::path shipped_model_dir();
 // The models fetched at set-up (scripts/fetch-models): VKSLAM_MODEL_CACHE, else
