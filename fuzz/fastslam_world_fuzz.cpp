@@ -8,8 +8,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::filesystem::path file = vkslam::fuzz::scratch_dir() / "world.json";
   vkslam::fuzz::write_bytes(file, vkslam::fuzz::as_text(data, size));
   try {
-    const vkslam::slam::World world = vkslam::slam::load_world(file);
-    (void)vkslam::slam::simulate(world, 3);
+    const vkslam::slam::fastslam::World world = vkslam::slam::fastslam::load_world(file);
+    (void)vkslam::slam::fastslam::simulate(world, 3);
   } catch (const vkslam::Error&) {
   }
   return 0;
