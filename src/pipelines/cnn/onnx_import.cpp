@@ -22,10 +22,13 @@ namespace {
 struct Constant {
   std::vector<std::int64_t> dims;
   std::vector<double> values;
+  // The element count, saturating at INT64_MAX (a corrupt file may give any dimensions).
   std::int64_t count() const {
     std::int64_t n = 1;
-    for (std::int64_t d : dims)
-      n *= d;
+    for (std::int64_t d : dims) {
+      if (__builtin_mul_overflow(n, d, &n))
+        return std::numeric_limits<std::int64_t>::max();
+    }
     return n;
   }
 };
@@ -65,6 +68,10 @@ Constant read_tensor(const onnx::TensorProto& tensor) {
                       "' keeps its data in an external file (not supported)");
   }
   const std::int64_t count = constant.count();
+  // A protobuf is under 2 GiB: no more elements than that can be stored.
+  if (count > std::numeric_limits<std::int32_t>::max()) {
+    throw std::string("tensor '" + tensor.name() + "' has dimensions of more than 2^31 elements");
+  }
   const bool raw = tensor.has_raw_data();
   const std::string& bytes = tensor.raw_data();
   bool ok = true;

@@ -189,11 +189,16 @@ Network TfliteImporter::run() {
     const auto* data = buffers->Get(t.buffer())->data();
     if (!data || data->size() == 0)
       continue;
+    const std::string name = t.name() ? t.name()->str() : "?";
     std::int64_t count = 1;
-    if (t.shape())
-      for (int d : *t.shape())
-        count *= d;
-    std::vector<float> values(static_cast<std::size_t>(count));
+    if (t.shape()) {
+      for (int d : *t.shape()) {
+        if (d < 0)
+          throw Error(source_ + ": tensor '" + name + "' has a negative dimension");
+        // Beyond the FlatBuffer's 2 GiB the data cannot hold it: stop before it overflows.
+        count = std::min<std::int64_t>(count * d, std::int64_t{1} << 32);
+      }
+    }
     std::size_t element = 0;
     switch (t.type()) {
       case tfl::TensorType::FLOAT32:
@@ -210,10 +215,10 @@ Network TfliteImporter::run() {
         continue;  // quantized weights: the operator that reads them reports it
     }
     if (data->size() != element * static_cast<std::size_t>(count)) {
-      throw Error(source_ + ": tensor '" + (t.name() ? t.name()->str() : "?") + "' has " +
-                  std::to_string(data->size()) + " bytes of data for " + std::to_string(count) +
-                  " elements");
+      throw Error(source_ + ": tensor '" + name + "' has " + std::to_string(data->size()) +
+                  " bytes of data for " + std::to_string(count) + " elements");
     }
+    std::vector<float> values(static_cast<std::size_t>(count));
     const std::uint8_t* bytes = data->data();
     for (std::int64_t i = 0; i < count; ++i) {
       switch (t.type()) {

@@ -4,6 +4,7 @@
 // imported graphs against OpenCV's dnn reading the same files.
 #include <gtest/gtest.h>
 
+#include <onnx/onnx_pb.h>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -254,6 +255,35 @@ std::vector<float> random_input(const Network& net, std::uint32_t seed) {
   for (float& x : v)
     x = value(rng);
   return v;
+}
+
+// Found by fuzz/onnx_fuzz.cpp: an initializer's dimensions whose product overflows int64 (signed
+// overflow under UBSan, then a wrong count); the count now saturates and is refused above 2^31.
+TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
+  for (const std::vector<std::int64_t>& dims : std::vector<std::vector<std::int64_t>>{
+           {1679587377584688000, 97}, {std::int64_t{1} << 62, 4, 4}, {65536, 65536}}) {
+    onnx::ModelProto model;
+    model.set_ir_version(7);
+    model.add_opset_import()->set_version(13);
+    onnx::GraphProto* graph = model.mutable_graph();
+    onnx::TensorProto* w = graph->add_initializer();
+    w->set_name("w");
+    w->set_data_type(onnx::TensorProto::FLOAT);
+    for (std::int64_t d : dims)
+      w->add_dims(d);
+    w->add_float_data(1.0f);
+    std::string bytes;
+    ASSERT_TRUE(model.SerializeToString(&bytes));
+    try {
+      import_onnx_bytes(bytes, "dims.onnx");
+      ADD_FAILURE() << "imported an initializer of " << dims.size() << " huge dimensions";
+    } catch (const Error& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.rfind("dims.onnx", 0), 0u) << message;
+      EXPECT_NE(message.find("'w'"), std::string::npos) << message;
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+  }
 }
 
 TEST_F(OnnxImport, GpuMatchesOpenCvDnnOnSegnetBlock) {

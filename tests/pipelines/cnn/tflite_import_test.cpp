@@ -403,6 +403,28 @@ TEST(TfliteImport, CorruptOrTruncatedFilesGiveOneLine) {
   }
 }
 
+// Found by fuzz/tflite_fuzz.cpp: a constant whose shape multiplies out to more elements than any
+// FlatBuffer holds was allocated before its data size was checked (a timeout, or bad_alloc), and
+// a negative dimension made the count negative.
+TEST(TfliteImport, ConstantShapesThatNoDataCanFillGiveOneLine) {
+  for (const std::vector<int>& shape : std::vector<std::vector<int>>{
+           {65536, 65536, 65536, 3}, {2147483647, 2147483647}, {-1, 4}, {4, -2147483647}}) {
+    TfliteModel m;
+    const int x = m.tensor("x", {1, 2, 2, 4}), y = m.tensor("y", {1, 2, 2, 4});
+    m.floats("huge", shape, {1.0f, 2.0f, 3.0f, 4.0f});
+    m.op(tfl::BuiltinOperator::RELU, {x}, {y});
+    m.io({x}, {y});
+    try {
+      import_tflite_bytes(m.finish(), "huge.tflite");
+      ADD_FAILURE() << "imported a constant of shape " << shape[0] << "x" << shape[1];
+    } catch (const Error& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.rfind("huge.tflite: tensor 'huge' has ", 0), 0u) << message;
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+  }
+}
+
 TEST(ModelImport, PicksTheImporterByExtension) {
   try {
     import_model("weights.pb");
