@@ -258,7 +258,8 @@ std::vector<float> random_input(const Network& net, std::uint32_t seed) {
 }
 
 // Found by fuzz/onnx_fuzz.cpp: an initializer's dimensions whose product overflows int64 (signed
-// overflow under UBSan, then a wrong count); the count now saturates and is refused above 2^31.
+// overflow: undefined behaviour, which only a UBSan build reports, then a wrapped count); the count
+// now saturates, and a constant of more than 2^31 elements is refused as such.
 TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
   for (const std::vector<std::int64_t>& dims : std::vector<std::vector<std::int64_t>>{
            {1679587377584688000, 97}, {std::int64_t{1} << 62, 4, 4}, {65536, 65536}}) {
@@ -266,6 +267,10 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
     model.set_ir_version(7);
     model.add_opset_import()->set_version(13);
     onnx::GraphProto* graph = model.mutable_graph();
+    onnx::NodeProto* relu = graph->add_node();
+    relu->set_op_type("Relu");
+    relu->add_input("x");
+    relu->add_output("y");
     onnx::TensorProto* w = graph->add_initializer();
     w->set_name("w");
     w->set_data_type(onnx::TensorProto::FLOAT);
@@ -280,7 +285,8 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
     } catch (const Error& e) {
       const std::string message = e.what();
       EXPECT_EQ(message.rfind("dims.onnx", 0), 0u) << message;
-      EXPECT_NE(message.find("'w'"), std::string::npos) << message;
+      EXPECT_NE(message.find("'w' has dimensions of more than 2^31 elements"), std::string::npos)
+          << message;
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     }
   }
