@@ -978,6 +978,8 @@ void OnnxImporter::concat() {
 }
 
 void OnnxImporter::elementwise(OpType type, bool negate_or_invert) {
+  if (node_->input_size() != 2)
+    fail_node("expected 2 inputs, found " + std::to_string(node_->input_size()));
   // x * HardSigmoid(x) is a hard-swish.
   if (type == OpType::Mul && !negate_or_invert) {
     for (int i = 0; i < 2; ++i) {

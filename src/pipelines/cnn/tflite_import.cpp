@@ -839,7 +839,17 @@ void TfliteImporter::dequantize() {
   const int in_id = input_id(0);
   if (!is_constant(in_id) || tensor(in_id).type() != tfl::TensorType::FLOAT16)
     fail("only float16 constant weights can be dequantized (quantized models are not supported)");
-  constants_[output_id(0)] = constants_.at(in_id);
+  const std::vector<float>& values = constants_.at(in_id);
+  std::int64_t count = 1;  // capped, as for the constants: beyond it no data can match
+  bool negative = false;
+  for (int d : dims(output_id(0))) {
+    negative = negative || d < 0;
+    count = std::min<std::int64_t>(count * std::max(d, 0), std::int64_t{1} << 32);
+  }
+  if (negative || count != static_cast<std::int64_t>(values.size()))
+    fail("the output's shape does not hold the " + std::to_string(values.size()) +
+         " dequantized values");
+  constants_[output_id(0)] = values;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <onnx/onnx_pb.h>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/dnn.hpp>
 #include <random>
@@ -14,6 +15,7 @@
 #include "import_fixtures.hpp"
 #include "pipelines/cnn/onnx_import.hpp"
 #include "pipelines/cnn/runtime.hpp"
+#include "pipelines/cnn/tflite_import.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 
@@ -290,6 +292,44 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     }
   }
+}
+
+// The inputs with which fuzz/onnx_fuzz.cpp and fuzz/tflite_fuzz.cpp found crashes (kept in
+// fuzz/corpus/<target>/regression-*): each is now refused with one line naming the source. Found:
+// an int64 overflow in an initializer's count (regression-dims-overflow), a Mul node with one input
+// read as two (a heap overflow: regression-mul-one-input), a constant allocated from its shape
+// before its data size was checked (regression-huge-constant), and a DEQUANTIZE whose output
+// shape holds more values than its input, read past the end by the CONV_2D after it
+// (regression-dequantize-shape).
+TEST(ImportFuzzRegressions, EveryRegressionInputGivesOneLine) {
+  namespace fs = std::filesystem;
+  int inputs = 0;
+  for (const std::string target : {"onnx", "tflite"}) {
+    const fs::path dir = fs::path(VKSLAM_SOURCE_DIR) / "fuzz/corpus" / target;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+      if (e.path().filename().string().rfind("regression-", 0) != 0)
+        continue;
+      ++inputs;
+      SCOPED_TRACE(e.path().string());
+      std::ifstream in(e.path(), std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+      try {
+        if (target == "onnx") {
+          import_onnx_bytes(bytes, "regression");
+        } else {
+          const std::vector<std::uint8_t> data(bytes.begin(), bytes.end());
+          import_tflite_bytes(data, "regression");
+        }
+        ADD_FAILURE() << "imported";
+      } catch (const Error& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(message.rfind("regression", 0), 0u) << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      }
+    }
+  }
+  EXPECT_GE(inputs, 4);
 }
 
 TEST_F(OnnxImport, GpuMatchesOpenCvDnnOnSegnetBlock) {
