@@ -12,37 +12,36 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool is_name_char(char c) {
-  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == ':' ||
-         c == '.';
-}
-
-// Whether an XML declaration (`<?xml name="value" ...?>`) is well formed. OpenCV 4.6's
-// FileStorage XML parser dereferences null on some malformed ones (found by fuzz_orb_keypoints:
-// fuzz/corpus/orb_keypoints/regression-xml-declaration), so they are refused before it reads them.
-bool xml_declaration_well_formed(std::string_view text) {
-  std::size_t i = std::string_view("<?xml").size();
-  while (true) {
-    const std::size_t start = i;
-    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i])))
-      ++i;
-    if (text.substr(i, 2) == "?>")
-      return true;
-    if (i == start)
-      return false;  // attributes are separated by white space
-    const std::size_t name = i;
-    while (i < text.size() && is_name_char(text[i]))
-      ++i;
-    if (i == name || i + 1 >= text.size() || text[i] != '=' ||
-        (text[i + 1] != '"' && text[i + 1] != '\''))
-      return false;
-    const char quote = text[i + 1];
-    const std::size_t close = text.find(quote, i + 2);
-    if (close == std::string_view::npos ||
-        text.substr(i + 2, close - i - 2).find_first_of("<>\r\n") != std::string_view::npos)
-      return false;
-    i = close + 1;
+// Whether every attribute in the tags of an XML text has a quoted value (`name="v"`). OpenCV
+// 4.6's FileStorage XML parser dereferences null on an unquoted one (found by
+// fuzz_orb_keypoints: fuzz/corpus/orb_keypoints/regression-xml-*), so such files are refused
+// before it reads them.
+bool xml_attributes_quoted(std::string_view text) {
+  bool in_tag = false;
+  char quote = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quote) {
+      quote = c == quote ? 0 : quote;
+    } else if (!in_tag) {
+      if (text.substr(i, 4) == "<!--") {
+        const std::size_t end = text.find("-->", i + 4);
+        if (end == std::string_view::npos)
+          return true;  // OpenCV reports an unclosed comment itself
+        i = end + 2;
+      } else {
+        in_tag = c == '<';
+      }
+    } else if (c == '>') {
+      in_tag = false;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '=') {
+      if (i + 1 >= text.size() || (text[i + 1] != '"' && text[i + 1] != '\''))
+        return false;
+    }
   }
+  return true;
 }
 
 }  // namespace
@@ -53,9 +52,8 @@ std::vector<cv::KeyPoint> read_keypoints(const std::string& path) {
   }
   const std::string text = util::read_text(path);
   const std::size_t first = text.find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && text.compare(first, 5, "<?xml") == 0 &&
-      !xml_declaration_well_formed(std::string_view(text).substr(first))) {
-    throw Error(path + ": a malformed XML declaration (expected <?xml version=\"1.0\"?>)");
+  if (first != std::string::npos && text[first] == '<' && !xml_attributes_quoted(text)) {
+    throw Error(path + ": malformed XML (an attribute without a quoted value)");
   }
   std::vector<cv::KeyPoint> keypoints;
   try {

@@ -440,13 +440,13 @@ const std::vector<Case>& matrix() {
                     {"--keypoints", s(r.text("k.yml", "%YAML:1.0\nkeypoints: [1, [2\n"))});
        },
        "k.yml"},
-      // Found by fuzz_orb_keypoints: OpenCV 4.6's XML parser crashes (a null dereference) on this
-      // declaration; read_keypoints refuses a malformed declaration before OpenCV reads it.
+      // Found by fuzz_orb_keypoints: OpenCV 4.6's XML parser crashes (a null dereference) on an
+      // unquoted attribute value; read_keypoints refuses such XML before OpenCV reads it.
       {"orb", "corrupt header (keypoints XML)",
        [](const Row& r) {
          return orb(r.photo(), r, {"--keypoints", s(r.text("k.yml", "<?xml n=\r2.0\""))});
        },
-       "k.yml: a malformed XML declaration"},
+       "k.yml: malformed XML"},
       {"orb", "empty file (keypoints)",
        [](const Row& r) {
          return orb(r.photo(), r, {"--keypoints", s(r.text("k.yml", ""))});

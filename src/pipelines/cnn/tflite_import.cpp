@@ -135,7 +135,10 @@ class TfliteImporter {
   void finish_with_activation(int layer_tensor, Activation activation);
 
   // SAME padding of a forward window (TensorFlow puts the odd pixel after).
-  static std::array<int, 2> same(int in, int kernel, int stride, int dilation) {
+  std::array<int, 2> same(int in, int kernel, int stride, int dilation) const {
+    if (stride < 1 || dilation < 1)
+      fail("stride " + std::to_string(stride) + " and dilation " + std::to_string(dilation) +
+           " must be at least 1");
     const int out = (in + stride - 1) / stride;
     const int total = std::max((out - 1) * stride + (kernel - 1) * dilation + 1 - in, 0);
     return {total / 2, total - total / 2};
