@@ -12,6 +12,7 @@
 //   BatchNorm      scale, bias, mean, variance, each [C];
 //                  y = scale (x - mean) / sqrt(var + eps) + bias
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,7 +26,15 @@ struct Shape {
   int c = 0;
   int h = 1;
   int w = 1;
-  std::int64_t elements() const { return std::int64_t{n} * c * h * w; }
+  // Saturates at INT64_MAX: a corrupt model file may give any four ints.
+  std::int64_t elements() const {
+    std::int64_t e = n;
+    if (__builtin_mul_overflow(e, std::int64_t{c}, &e) ||
+        __builtin_mul_overflow(e, std::int64_t{h}, &e) ||
+        __builtin_mul_overflow(e, std::int64_t{w}, &e))
+      return std::numeric_limits<std::int64_t>::max();
+    return e;
+  }
   bool operator==(const Shape&) const = default;
 };
 
