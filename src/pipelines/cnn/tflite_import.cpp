@@ -135,7 +135,10 @@ class TfliteImporter {
   void finish_with_activation(int layer_tensor, Activation activation);
 
   // SAME padding of a forward window (TensorFlow puts the odd pixel after).
-  static std::array<int, 2> same(int in, int kernel, int stride, int dilation) {
+  std::array<int, 2> same(int in, int kernel, int stride, int dilation) const {
+    if (stride < 1 || dilation < 1)
+      fail("stride " + std::to_string(stride) + " and dilation " + std::to_string(dilation) +
+           " must be at least 1");
     const int out = (in + stride - 1) / stride;
     const int total = std::max((out - 1) * stride + (kernel - 1) * dilation + 1 - in, 0);
     return {total / 2, total - total / 2};
@@ -189,11 +192,16 @@ Network TfliteImporter::run() {
     const auto* data = buffers->Get(t.buffer())->data();
     if (!data || data->size() == 0)
       continue;
+    const std::string name = t.name() ? t.name()->str() : "?";
     std::int64_t count = 1;
-    if (t.shape())
-      for (int d : *t.shape())
-        count *= d;
-    std::vector<float> values(static_cast<std::size_t>(count));
+    if (t.shape()) {
+      for (int d : *t.shape()) {
+        if (d < 0)
+          throw Error(source_ + ": tensor '" + name + "' has a negative dimension");
+        // Beyond the FlatBuffer's 2 GiB the data cannot hold it: stop before it overflows.
+        count = std::min<std::int64_t>(count * d, std::int64_t{1} << 32);
+      }
+    }
     std::size_t element = 0;
     switch (t.type()) {
       case tfl::TensorType::FLOAT32:
@@ -210,10 +218,10 @@ Network TfliteImporter::run() {
         continue;  // quantized weights: the operator that reads them reports it
     }
     if (data->size() != element * static_cast<std::size_t>(count)) {
-      throw Error(source_ + ": tensor '" + (t.name() ? t.name()->str() : "?") + "' has " +
-                  std::to_string(data->size()) + " bytes of data for " + std::to_string(count) +
-                  " elements");
+      throw Error(source_ + ": tensor '" + name + "' has " + std::to_string(data->size()) +
+                  " bytes of data for " + std::to_string(count) + " elements");
     }
+    std::vector<float> values(static_cast<std::size_t>(count));
     const std::uint8_t* bytes = data->data();
     for (std::int64_t i = 0; i < count; ++i) {
       switch (t.type()) {
@@ -834,7 +842,17 @@ void TfliteImporter::dequantize() {
   const int in_id = input_id(0);
   if (!is_constant(in_id) || tensor(in_id).type() != tfl::TensorType::FLOAT16)
     fail("only float16 constant weights can be dequantized (quantized models are not supported)");
-  constants_[output_id(0)] = constants_.at(in_id);
+  const std::vector<float>& values = constants_.at(in_id);
+  std::int64_t count = 1;  // capped, as for the constants: beyond it no data can match
+  bool negative = false;
+  for (int d : dims(output_id(0))) {
+    negative = negative || d < 0;
+    count = std::min<std::int64_t>(count * std::max(d, 0), std::int64_t{1} << 32);
+  }
+  if (negative || count != static_cast<std::int64_t>(values.size()))
+    fail("the output's shape does not hold the " + std::to_string(values.size()) +
+         " dequantized values");
+  constants_[output_id(0)] = values;
 }
 
 }  // namespace

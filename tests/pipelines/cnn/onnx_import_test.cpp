@@ -4,8 +4,10 @@
 // imported graphs against OpenCV's dnn reading the same files.
 #include <gtest/gtest.h>
 
+#include <onnx/onnx_pb.h>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/dnn.hpp>
 #include <random>
@@ -13,6 +15,7 @@
 #include "import_fixtures.hpp"
 #include "pipelines/cnn/onnx_import.hpp"
 #include "pipelines/cnn/runtime.hpp"
+#include "pipelines/cnn/tflite_import.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 
@@ -254,6 +257,80 @@ std::vector<float> random_input(const Network& net, std::uint32_t seed) {
   for (float& x : v)
     x = value(rng);
   return v;
+}
+
+// Found by fuzz/onnx_fuzz.cpp: an initializer's dimensions whose product overflows int64 (signed
+// overflow: undefined behaviour, which only a UBSan build reports, then a wrapped count); the count
+// now saturates, and a constant of more than 2^31 elements is refused as such.
+TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
+  for (const std::vector<std::int64_t>& dims : std::vector<std::vector<std::int64_t>>{
+           {1679587377584688000, 97}, {std::int64_t{1} << 62, 4, 4}, {65536, 65536}}) {
+    onnx::ModelProto model;
+    model.set_ir_version(7);
+    model.add_opset_import()->set_version(13);
+    onnx::GraphProto* graph = model.mutable_graph();
+    onnx::NodeProto* relu = graph->add_node();
+    relu->set_op_type("Relu");
+    relu->add_input("x");
+    relu->add_output("y");
+    onnx::TensorProto* w = graph->add_initializer();
+    w->set_name("w");
+    w->set_data_type(onnx::TensorProto::FLOAT);
+    for (std::int64_t d : dims)
+      w->add_dims(d);
+    w->add_float_data(1.0f);
+    std::string bytes;
+    ASSERT_TRUE(model.SerializeToString(&bytes));
+    try {
+      import_onnx_bytes(bytes, "dims.onnx");
+      ADD_FAILURE() << "imported an initializer of " << dims.size() << " huge dimensions";
+    } catch (const Error& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.rfind("dims.onnx", 0), 0u) << message;
+      EXPECT_NE(message.find("'w' has dimensions of more than 2^31 elements"), std::string::npos)
+          << message;
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+  }
+}
+
+// The inputs with which fuzz/onnx_fuzz.cpp and fuzz/tflite_fuzz.cpp found crashes (kept in
+// fuzz/corpus/<target>/regression-*): each is now refused with one line naming the source. Found:
+// an int64 overflow in an initializer's count (regression-dims-overflow), a Mul node with one input
+// read as two (a heap overflow: regression-mul-one-input), a constant allocated from its shape
+// before its data size was checked (regression-huge-constant), and a DEQUANTIZE whose output
+// shape holds more values than its input, read past the end by the CONV_2D after it
+// (regression-dequantize-shape), a stride of 0 (a division by zero: regression-stride-zero), and a
+// shape whose four ints multiply past int64 (regression-shape-elements-overflow).
+TEST(ImportFuzzRegressions, EveryRegressionInputGivesOneLine) {
+  namespace fs = std::filesystem;
+  int inputs = 0;
+  for (const std::string target : {"onnx", "tflite"}) {
+    const fs::path dir = fs::path(VKSLAM_SOURCE_DIR) / "fuzz/corpus" / target;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+      if (e.path().filename().string().rfind("regression-", 0) != 0)
+        continue;
+      ++inputs;
+      SCOPED_TRACE(e.path().string());
+      std::ifstream in(e.path(), std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+      try {
+        if (target == "onnx") {
+          import_onnx_bytes(bytes, "regression");
+        } else {
+          const std::vector<std::uint8_t> data(bytes.begin(), bytes.end());
+          import_tflite_bytes(data, "regression");
+        }
+        ADD_FAILURE() << "imported";
+      } catch (const Error& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(message.rfind("regression", 0), 0u) << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      }
+    }
+  }
+  EXPECT_GE(inputs, 4);
 }
 
 TEST_F(OnnxImport, GpuMatchesOpenCvDnnOnSegnetBlock) {
