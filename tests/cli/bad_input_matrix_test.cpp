@@ -189,6 +189,18 @@ fs::path spoil_depth(const Row& r, const cv::Mat& image) {
   return depth;
 }
 
+Args dsslam(const fs::path& dataset, const Row& r, Args extra = {}) {
+  Args args = {"dsslam", "--dataset", s(dataset), "--out", s(r.out()), "--quiet"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+Args dsslam_tables(const Row& r, Args extra = {}) {
+  Args args = {"dsslam-tables", "--out", s(r.out()),  "--frames", "10",     "--width", "64",
+               "--height",      "48",    "--methods", "none",     "--quiet"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 std::string tum_trajectory(int poses, double t0 = 1.0) {
   std::string text;
   for (int i = 0; i < poses; ++i)
@@ -566,6 +578,77 @@ const std::vector<Case>& matrix() {
        [](const Row& r) {
          return Args{"fastslam-table", "--particles",    "16", "--steps", "2", "--quiet",
                      "--out",          s(r.unwritable())};
+       },
+       "file.txt"},
+      // ---- dsslam -------------------------------------------------------------------------
+      {"dsslam", "missing file", [](const Row& r) { return dsslam(r / "none", r); }, "none"},
+      {"dsslam", "empty file",
+       [](const Row& r) {
+         spit(r.tum() / "rgb.txt", "");
+         return dsslam(r.tum(), r);
+       },
+       "rgb.txt"},
+      {"dsslam", "truncated file",
+       [](const Row& r) {
+         spit(r.tum() / "depth.txt", slurp(r.tum() / "depth.txt").substr(0, 40));
+         return dsslam(r.tum(), r);
+       },
+       "depth.txt"},
+      {"dsslam", "corrupt header",
+       [](const Row& r) {
+         const fs::path depth = r.files("depth")[1];
+         std::string png = slurp(depth);
+         png[1] = 'X';
+         spit(depth, png);
+         return dsslam(r.tum(), r);
+       },
+       "depth/"},
+      {"dsslam", "wrong image size",
+       [](const Row& r) {
+         spoil_depth(r, cv::Mat(24, 32, CV_16UC1, cv::Scalar(5000)));
+         return dsslam(r.tum(), r);
+       },
+       "32x24"},
+      {"dsslam", "mismatched frame counts (oracle masks)",
+       [](const Row& r) {
+         fs::remove(r.files("mask")[1]);
+         return dsslam(r.tum(), r, {"--segmentation", "oracle"});
+       },
+       "mask"},
+      {"dsslam", "out-of-range option",
+       [](const Row& r) {
+         return dsslam(r.tum(), r, {"--epipolar-threshold", "-1"});
+       },
+       "--epipolar-threshold"},
+      {"dsslam", "missing model file",
+       [](const Row& r) {
+         return dsslam(r.tum(), r, {"--segmentation", s(r / "none.onnx")});
+       },
+       "none.onnx"},
+      {"dsslam", "unwritable output folder",
+       [](const Row& r) {
+         return Args{"dsslam", "--dataset", s(r.tum()), "--out", s(r.unwritable()), "--quiet"};
+       },
+       "file.txt"},
+      // ---- dsslam-tables ------------------------------------------------------------------
+      {"dsslam-tables", "out-of-range option",
+       [](const Row& r) {
+         return dsslam_tables(r, {"--frames", "5"});
+       },
+       "--frames"},
+      {"dsslam-tables", "out-of-range option",
+       [](const Row& r) {
+         return dsslam_tables(r, {"--sequences", "walking_nowhere"});
+       },
+       "walking_nowhere"},
+      {"dsslam-tables", "missing model file",
+       [](const Row& r) {
+         return dsslam_tables(r, {"--methods", "fp32", "--model", s(r / "none.onnx")});
+       },
+       "none.onnx"},
+      {"dsslam-tables", "unwritable output folder",
+       [](const Row& r) {
+         return Args{"dsslam-tables", "--out", s(r.unwritable()), "--frames", "10", "--quiet"};
        },
        "file.txt"},
       // ---- devices, version: no inputs but their arguments --------------------------------
