@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <utility>
 
 #include "slam/datasets/dataset.hpp"
 #include "slam/synthetic/synthetic_sequence.hpp"
@@ -57,6 +58,21 @@ const std::map<std::string, std::string>& method_labels() {
                                                          {"fp32", "DS-SLAM, network fp32"},
                                                          {"int8", "DS-SLAM, network int8"}};
   return labels;
+}
+
+// The sequences and methods the entries hold, each in its first entry's order.
+std::pair<std::vector<std::string>, std::vector<std::string>> sequences_and_methods(
+    const std::vector<TableEntry>& entries) {
+  std::vector<std::string> sequences, methods;
+  for (const TableEntry& e : entries) {
+    if (std::find(sequences.begin(), sequences.end(), e.sequence) == sequences.end()) {
+      sequences.push_back(e.sequence);
+    }
+    if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) {
+      methods.push_back(e.method);
+    }
+  }
+  return {sequences, methods};
 }
 
 }  // namespace
@@ -138,15 +154,9 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
 }
 
 std::string format_tables_markdown(const std::vector<TableEntry>& entries) {
-  std::vector<std::string> sequences, methods;
-  for (const TableEntry& e : entries) {
-    if (std::find(sequences.begin(), sequences.end(), e.sequence) == sequences.end()) {
-      sequences.push_back(e.sequence);
-    }
-    if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) {
-      methods.push_back(e.method);
-    }
-  }
+  const auto axes = sequences_and_methods(entries);
+  const std::vector<std::string>& sequences = axes.first;
+  const std::vector<std::string>& methods = axes.second;
   const auto find = [&](const std::string& s, const std::string& m) -> const TableEntry* {
     for (const TableEntry& e : entries) {
       if (e.sequence == s && e.method == m) {
@@ -223,15 +233,9 @@ nlohmann::json tables_json(const std::vector<TableEntry>& entries) {
 }
 
 cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
-  std::vector<std::string> sequences, methods;
-  for (const TableEntry& e : entries) {
-    if (std::find(sequences.begin(), sequences.end(), e.sequence) == sequences.end()) {
-      sequences.push_back(e.sequence);
-    }
-    if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) {
-      methods.push_back(e.method);
-    }
-  }
+  const auto axes = sequences_and_methods(entries);
+  const std::vector<std::string>& sequences = axes.first;
+  const std::vector<std::string>& methods = axes.second;
   const int width = 900, height = 420, left = 70, right = 20, top = 50, bottom = 70;
   cv::Mat chart(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const double lo = -3, hi = 1;  // log10 metres: 1 mm to 10 m
