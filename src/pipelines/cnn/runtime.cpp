@@ -21,8 +21,9 @@ std::size_t tensor_bytes(const Tensor& t) {
 
 int next_power_of_two(int v) {
   int p = 1;
-  while (p < v)
+  while (p < v) {
     p *= 2;
+  }
   return p;
 }
 
@@ -44,20 +45,24 @@ Uses find_uses(const Network& network) {
   uses.producer.assign(network.tensors.size(), -1);
   uses.network_output.assign(network.tensors.size(), false);
   for (std::size_t l = 0; l < network.layers.size(); ++l) {
-    for (int t : network.layers[l].inputs)
+    for (int t : network.layers[l].inputs) {
       uses.readers[t].push_back(static_cast<int>(l));
-    for (int t : network.layers[l].outputs)
+    }
+    for (int t : network.layers[l].outputs) {
       uses.producer[t] = static_cast<int>(l);
+    }
   }
-  for (int t : network.outputs)
+  for (int t : network.outputs) {
     uses.network_output[t] = true;
+  }
   return uses;
 }
 
 // The layer that alone reads tensor t, or -1.
 int only_reader(const Uses& uses, int t) {
-  if (uses.network_output[t] || uses.readers[t].size() != 1)
+  if (uses.network_output[t] || uses.readers[t].size() != 1) {
     return -1;
+  }
   return uses.readers[t][0];
 }
 
@@ -72,12 +77,14 @@ struct ModeMatch {
 ModeMatch match_mode(const Network& network, const Uses& uses, int l) {
   const Layer& conv = network.layers[l];
   ModeMatch match;
-  if (conv.type != OpType::Conv)
+  if (conv.type != OpType::Conv) {
     return match;
+  }
   const int t = conv.outputs[0];
   const int next = only_reader(uses, t);
-  if (next < 0)
+  if (next < 0) {
     return match;
+  }
   const Layer& m = network.layers[next];
   if (m.type == OpType::MaxPool && square_pool(m) && m.outputs.size() == 2 && m.inputs[0] == t) {
     match.mode = PipelineMode::ConvPool;
@@ -170,8 +177,9 @@ void NetworkRuntime::plan_steps() {
   tensor_channel_.assign(network_.tensors.size(), false);
   std::vector<bool> taken(network_.layers.size(), false);
   for (std::size_t l = 0; l < network_.layers.size(); ++l) {
-    if (taken[l])
+    if (taken[l]) {
       continue;
+    }
     const Layer& layer = network_.layers[l];
     Step step;
     step.layers.push_back(static_cast<int>(l));
@@ -189,15 +197,18 @@ void NetworkRuntime::plan_steps() {
         tensor_channel_[layer.outputs[0]] = true;
       }
       if (match.mode == PipelineMode::ConvPoolUnpool) {
-        for (int t : network_.layers[match.pool].outputs)
+        for (int t : network_.layers[match.pool].outputs) {
           tensor_channel_[t] = true;
+        }
       }
-      if (match.mode == PipelineMode::ConvUnpool)
+      if (match.mode == PipelineMode::ConvUnpool) {
         tensor_channel_[layer.outputs[0]] = true;
+      }
       if (options_.schedule == Schedule::Fused && match.mode != PipelineMode::Conv) {
         for (int part : {match.pool, match.unpool}) {
-          if (part < 0)
+          if (part < 0) {
             continue;
+          }
           step.layers.push_back(part);
           taken[part] = true;
           step.name += " + " + std::string(op_name(network_.layers[part].type)) + " " +
@@ -214,10 +225,12 @@ void NetworkRuntime::plan_steps() {
 std::string NetworkRuntime::mode_sequence() const {
   std::string out;
   for (const Step& step : steps_) {
-    if (!step.convolution)
+    if (!step.convolution) {
       continue;
-    if (!out.empty())
+    }
+    if (!out.empty()) {
       out += "-";
+    }
     out += mode_code(step.mode);
   }
   return out;
@@ -238,15 +251,18 @@ void NetworkRuntime::allocate() {
     std::vector<int> inner;
     for (int l : steps_[s].layers) {
       for (int t : network_.layers[l].inputs) {
-        if (network_.tensors[t].constant)
+        if (network_.tensors[t].constant) {
           continue;
-        if (std::find(inner.begin(), inner.end(), t) != inner.end())
+        }
+        if (std::find(inner.begin(), inner.end(), t) != inner.end()) {
           continue;
+        }
         reads[s].push_back(t);
         last_read[t] = static_cast<int>(s);
       }
-      for (int t : network_.layers[l].outputs)
+      for (int t : network_.layers[l].outputs) {
         inner.push_back(t);
+      }
     }
     const Step& step = steps_[s];
     if (step.layers.size() == 1) {
@@ -258,8 +274,9 @@ void NetworkRuntime::allocate() {
     }
   }
   std::vector<bool> network_output(n, false);
-  for (int t : network_.outputs)
+  for (int t : network_.outputs) {
     network_output[t] = true;
+  }
   std::vector<LiveTensor> lives;
   std::vector<int> live_tensor;  // per life, its tensor
   for (std::size_t s = 0; s < steps_.size(); ++s) {
@@ -271,8 +288,9 @@ void NetworkRuntime::allocate() {
       LiveTensor life;
       life.first_step = static_cast<int>(s);
       life.last_step = std::max(life.first_step, last_read[t]);
-      if (network_output[t] || options_.keep_all_tensors)
+      if (network_output[t] || options_.keep_all_tensors) {
         life.last_step = kLivesToTheEnd;
+      }
       life.bytes = tensor_bytes(network_.tensors[t]);
       life.pool = tensor_channel_[t] ? 1 : 0;
       tensor_slot_[t] = static_cast<int>(lives.size());  // marks it written
@@ -281,8 +299,9 @@ void NetworkRuntime::allocate() {
     }
   }
   const BufferPlan plan = plan_buffers(lives);
-  for (std::size_t i = 0; i < lives.size(); ++i)
+  for (std::size_t i = 0; i < lives.size(); ++i) {
     tensor_slot_[live_tensor[i]] = plan.buffer_of[i];
+  }
   for (std::size_t k = 0; k < plan.buffer_bytes.size(); ++k) {
     slots_.push_back(std::make_unique<Slot>());
     slots_.back()->tier = plan.buffer_pool[k] == 1 ? vk::Tier::Channel : vk::Tier::Dram;
@@ -335,8 +354,9 @@ void NetworkRuntime::check_device_fits() const {
 }
 
 vk::Buffer& NetworkRuntime::buffer_of(int tensor) {
-  if (tensor_input_[tensor] >= 0)
+  if (tensor_input_[tensor] >= 0) {
     return inputs_[tensor_input_[tensor]];
+  }
   if (tensor_slot_[tensor] < 0) {
     throw Error("CNN runtime: tensor '" + network_.tensors[tensor].name + "' has no buffer");
   }
@@ -391,11 +411,13 @@ void NetworkRuntime::add_conv_step(const Step& step) {
       const std::size_t block = std::size_t(g) * blocks + b;
       for (int o = 0; o < oct; ++o) {
         const int c = b * oct + o;
-        if (c >= ocg)
+        if (c >= ocg) {
           continue;
+        }
         const int oc = g * ocg + c;
-        if (has_bias)
+        if (has_bias) {
           bias[block * oct + o] = network_.tensors[conv.inputs[2]].data[oc];
+        }
         for (int ky = 0; ky < kh; ++ky) {
           for (int kx = 0; kx < kw; ++kx) {
             for (int ic = 0; ic < icg; ++ic) {
@@ -499,8 +521,9 @@ void NetworkRuntime::add_layer_step(const Step& step) {
                             const std::vector<float>& values) -> vk::Buffer& {
     constants_.emplace_back(*context_, "cnn " + what + " " + layer.name,
                             std::max<std::size_t>(4, values.size() * 4), vk::Tier::Dram);
-    if (!values.empty())
+    if (!values.empty()) {
       constants_.back().upload(std::span<const float>(values));
+    }
     return constants_.back();
   };
   const int act = static_cast<int>(layer.activation);
@@ -525,8 +548,9 @@ void NetworkRuntime::add_layer_step(const Step& step) {
           .set(15, groups)
           .set(16, act);
       std::vector<float> bias(y.shape.c, 0.0f);
-      if (layer.inputs.size() > 2)
+      if (layer.inputs.size() > 2) {
         bias = network_.tensors[layer.inputs[2]].data;
+      }
       vk::Buffer& wb = constant("weights", network_.tensors[layer.inputs[1]].data);
       vk::Buffer& bb = constant("bias", bias);
       graph_->dispatch(step.name, make_kernel(std::move(desc)), items(y.shape.elements()))
@@ -713,14 +737,18 @@ void NetworkRuntime::run() {
 }
 
 bool NetworkRuntime::readable(int tensor) const {
-  if (tensor < 0 || tensor >= static_cast<int>(network_.tensors.size()))
+  if (tensor < 0 || tensor >= static_cast<int>(network_.tensors.size())) {
     return false;
-  if (tensor_input_[tensor] >= 0)
+  }
+  if (tensor_input_[tensor] >= 0) {
     return true;
-  if (tensor_slot_[tensor] < 0)
+  }
+  if (tensor_slot_[tensor] < 0) {
     return false;
-  if (options_.keep_all_tensors)
+  }
+  if (options_.keep_all_tensors) {
     return true;
+  }
   return std::find(network_.outputs.begin(), network_.outputs.end(), tensor) !=
          network_.outputs.end();
 }
@@ -741,21 +769,24 @@ std::vector<float> NetworkRuntime::read_output(std::size_t i) const {
 }
 
 void NetworkRuntime::poison(std::uint32_t word) {
-  for (auto& slot : slots_)
+  for (auto& slot : slots_) {
     slot->buffer.fill(word);
+  }
 }
 
 std::size_t NetworkRuntime::activation_bytes() const {
   std::size_t bytes = 0;
-  for (const auto& slot : slots_)
+  for (const auto& slot : slots_) {
     bytes += slot->buffer.size();
+  }
   return bytes;
 }
 
 std::size_t NetworkRuntime::weight_bytes() const {
   std::size_t bytes = 0;
-  for (const auto& b : constants_)
+  for (const auto& b : constants_) {
     bytes += b.size();
+  }
   return bytes;
 }
 
