@@ -205,7 +205,9 @@ TEST(FastSlamBlocks, ProposalUpdateInitializeMatchReference) {
     ASSERT_NEAR(a.theta, b.theta, 1e-5) << k;
     ASSERT_NEAR(a.phi, b.phi, 1e-5) << k;
     ASSERT_NEAR(a.c00, b.c00, 1e-4 * std::abs(b.c00)) << k;
-    ASSERT_NEAR(a.c01, b.c01, 1e-3 * std::abs(b.c01) + 1e-12) << k;
+    // An off-diagonal term's float error scales with the diagonal's, not with itself (it can
+    // be a near-cancellation far below them).
+    ASSERT_NEAR(a.c01, b.c01, 1e-4 * std::sqrt(std::abs(b.c00 * b.c11)) + 1e-12) << k;
     ASSERT_NEAR(a.c11, b.c11, 1e-4 * std::abs(b.c11)) << k;
     initialized += (a.c22 == s.params.rho_sigma * s.params.rho_sigma) ? 1 : 0;
   }
