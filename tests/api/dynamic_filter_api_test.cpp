@@ -9,23 +9,12 @@
 #include <string>
 #include <vkslam/vkslam.hpp>
 
+#include "api_support.hpp"
+
 namespace {
 
-vkslam::ContextOptions validated() {
-  vkslam::ContextOptions options = vkslam::ContextOptions::from_environment();
-  options.validation = true;
-  return options;
-}
-
-template <class F>
-std::string error_of(F&& call) {
-  try {
-    call();
-  } catch (const vkslam::Error& e) {
-    return e.what();
-  }
-  return "(no vkslam::Error)";
-}
+using vkslam_api_test::error_of;
+using vkslam_api_test::validated;
 
 // maskI: the probabilities resampled bilinearly (half-pixel centres, clamped) above `threshold`.
 cv::Mat expected_mask_i(const cv::Mat& probability, cv::Size out, double threshold) {

@@ -7,23 +7,12 @@
 #include <string>
 #include <vkslam/vkslam.hpp>
 
+#include "api_support.hpp"
+
 namespace {
 
-vkslam::ContextOptions validated() {
-  vkslam::ContextOptions options = vkslam::ContextOptions::from_environment();
-  options.validation = true;
-  return options;
-}
-
-template <class F>
-std::string error_of(F&& call) {
-  try {
-    call();
-  } catch (const vkslam::Error& e) {
-    return e.what();
-  }
-  return "(no vkslam::Error)";
-}
+using vkslam_api_test::error_of;
+using vkslam_api_test::validated;
 
 TEST(FastSlamApi, EpisodeFollowsTheGroundTruth) {
   vkslam::Context context(validated());

@@ -16,23 +16,12 @@
 #include <tuple>
 #include <vkslam/vkslam.hpp>
 
+#include "api_support.hpp"
+
 namespace {
 
-vkslam::ContextOptions validated() {
-  vkslam::ContextOptions options = vkslam::ContextOptions::from_environment();
-  options.validation = true;
-  return options;
-}
-
-template <class F>
-std::string error_of(F&& call) {
-  try {
-    call();
-  } catch (const vkslam::Error& e) {
-    return e.what();
-  }
-  return "(no vkslam::Error)";
-}
+using vkslam_api_test::error_of;
+using vkslam_api_test::validated;
 
 TEST(PublicApi, ShadersAreFoundBesideTheLibrary) {
   const std::filesystem::path dir = vkslam::shader_dir();

@@ -8,27 +8,16 @@
 #include <vector>
 #include <vkslam/vkslam.hpp>
 
+#include "api_support.hpp"
+
 #include "support/cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-vkslam::ContextOptions validated() {
-  vkslam::ContextOptions options = vkslam::ContextOptions::from_environment();
-  options.validation = true;
-  return options;
-}
-
-template <class F>
-std::string error_of(F&& call) {
-  try {
-    call();
-  } catch (const vkslam::Error& e) {
-    return e.what();
-  }
-  return "(no vkslam::Error)";
-}
+using vkslam_api_test::error_of;
+using vkslam_api_test::validated;
 
 struct Frame {
   cv::Mat bgr, truth;
