@@ -25,17 +25,20 @@ namespace {
 namespace fs = std::filesystem;
 using testing::HasSubstr;
 
-// A photo-like image: shapes of random greys over a gradient, blurred, with noise.
+// A photo-like image: shapes of random greys over a gradient, blurred, with noise. Rectangles are
+// as small as the circles: one spanning the image would wipe out the texture under it, and about
+// one image in ten then had fewer corners than the test needs.
 cv::Mat scene(std::mt19937& rng, int width, int height) {
   cv::Mat image(height, width, CV_8UC3);
   cv::randu(image, 60, 120);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 8);
   std::uniform_int_distribution<int> x(0, width), y(0, height), r(4, width / 8), c(0, 255);
+  std::uniform_int_distribution<int> side(-width / 8, width / 8);
   for (int s = 0; s < 150; ++s) {
     const cv::Scalar colour(c(rng), c(rng), c(rng));
     if (s % 2) {
-      cv::rectangle(image, cv::Point(x(rng), y(rng)), cv::Point(x(rng), y(rng)), colour,
-                    cv::FILLED);
+      const cv::Point corner(x(rng), y(rng));
+      cv::rectangle(image, corner, corner + cv::Point(side(rng), side(rng)), colour, cv::FILLED);
     } else {
       cv::circle(image, cv::Point(x(rng), y(rng)), r(rng), colour, cv::FILLED);
     }
