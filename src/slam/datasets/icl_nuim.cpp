@@ -7,6 +7,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
+#include <vector>
 
 #include "slam/datasets/image_io.hpp"
 #include "slam/eval/tum_text.hpp"
@@ -122,8 +123,10 @@ cv::Mat read_icl_nuim_depth(const fs::path& path, const Intrinsics& intrinsics) 
   const std::string text = util::read_text(path);
   const std::size_t expected =
       static_cast<std::size_t>(intrinsics.width) * static_cast<std::size_t>(intrinsics.height);
-  cv::Mat depth_m(intrinsics.height, intrinsics.width, CV_32FC1);
-  float* out = depth_m.ptr<float>();
+  // Values go to a vector no larger than the text can fill (a value takes two bytes at least), so
+  // a short or corrupt file costs what it holds, not a whole frame; the image is made at the end.
+  std::vector<float> values;
+  values.reserve(std::min(expected, text.size() / 2 + 1));
   const char* const begin = text.data();
   const char* const end = begin + text.size();
   const char* p = begin;
@@ -161,7 +164,7 @@ cv::Mat read_icl_nuim_depth(const fs::path& path, const Intrinsics& intrinsics) 
     const int v = static_cast<int>(count / static_cast<std::size_t>(intrinsics.width));
     const double x = (u - intrinsics.cx) / intrinsics.fx;
     const double y = (v - intrinsics.cy) / intrinsics.fy;
-    out[count] = static_cast<float>(ray_m / std::sqrt(x * x + y * y + 1.0));
+    values.push_back(static_cast<float>(ray_m / std::sqrt(x * x + y * y + 1.0)));
     ++count;
     p = next;
   }
@@ -170,7 +173,7 @@ cv::Mat read_icl_nuim_depth(const fs::path& path, const Intrinsics& intrinsics) 
                 std::to_string(expected) + " (" +
                 describe_size(intrinsics.width, intrinsics.height) + "): truncated?");
   }
-  return depth_m;
+  return cv::Mat(intrinsics.height, intrinsics.width, CV_32FC1, values.data()).clone();
 }
 
 IclNuimDataset::IclNuimDataset(const fs::path& folder)
@@ -182,7 +185,7 @@ IclNuimDataset::IclNuimDataset(const fs::path& folder)
   if (!fs::is_directory(folder, ec)) {
     throw Error(folder.string() + ": not a folder (expected an ICL-NUIM folder)");
   }
-  const std::regex depth_name(R"(scene_00_(\d+)\.depth)");
+  static const std::regex depth_name(R"(scene_00_(\d+)\.depth)");
   std::map<int, fs::path> depth_files;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
     const std::string file = entry.path().filename().string();
