@@ -30,9 +30,7 @@ target_sources(fuzz_orb_keypoints PRIVATE ${PROJECT_SOURCE_DIR}/src/cli/keypoint
 # Every subcommand's registration, without main().
 file(GLOB cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/main.cpp)
-vkslam_fuzz_target(cli vkslam_segmentation vkslam_fastslam_run vkslam_features vkslam_orb
-                   vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets
-                   vkslam_eval vkslam_fpga CLI11::CLI11 nlohmann_json::nlohmann_json)
+vkslam_fuzz_target(cli vkslam_cli_libraries)
 target_sources(fuzz_cli PRIVATE ${cli_sources})
 
 add_executable(make_fuzz_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_fuzz_seeds.cpp)

@@ -70,10 +70,16 @@ vkslam_library(vkslam_dsslam ${src}/slam/dsslam vkslam_features vkslam_segmentat
 
 # The CLI is one file per subcommand; each registers itself, so the sources are compiled straight
 # into the executable (a static library would drop the registrations).
+# What the subcommands link, as one target: the CLI fuzz target (fuzz/) compiles the same sources.
+add_library(vkslam_cli_libraries INTERFACE)
+target_link_libraries(vkslam_cli_libraries INTERFACE
+                      vkslam_dsslam vkslam_segmentation vkslam_fastslam_run vkslam_features
+                      vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth
+                      vkslam_datasets vkslam_eval vkslam_fpga CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${src}/cli/*.cpp)
 add_executable(vkslam ${cli_sources})
-target_link_libraries(vkslam PRIVATE vkslam_dsslam vkslam_segmentation vkslam_fastslam_run vkslam_features vkslam_orb vkslam_dense vkslam_report vkslam_synthetic vkslam_synth vkslam_datasets vkslam_eval vkslam_fpga
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(vkslam PRIVATE vkslam_cli_libraries)
 add_dependencies(vkslam vkslam_shaders)
 
 # libvkslam: the public API (include/vkslam, implemented in api/) as one shared library, the one
