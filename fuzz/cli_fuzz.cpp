@@ -1,6 +1,7 @@
 // The vkslam command line: the input is an argument vector (arguments separated by NUL bytes),
-// parsed by the same CLI11 app main() builds, with every subcommand's options and checks; no
-// subcommand's action runs (they open devices and files). The last argument is also read as a
+// parsed by the CLI11 app main() builds, with the named subcommand's options and checks (only that
+// subcommand is added, or all of them when the first argument is an option); no subcommand's
+// action runs (they open devices and files). The last argument is also read as a
 // comma-separated number list, as --camera, --init-pose, --up and --particles are.
 #include <sstream>
 #include <string>
@@ -31,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   argv.push_back(nullptr);
 
   if (vkslam::cli::unknown_subcommand_message(args[1]).empty()) {
-    vkslam::cli::CliApp cli = vkslam::cli::build_app();
+    vkslam::cli::CliApp cli = vkslam::cli::build_app(args[1]);
     try {
       cli.app->parse(static_cast<int>(args.size()), argv.data());
     } catch (const CLI::ParseError& e) {

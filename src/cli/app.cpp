@@ -28,7 +28,7 @@ Registration::Registration(Command command) {
   registry().push_back(std::move(command));
 }
 
-CliApp build_app() {
+CliApp build_app(const std::string& only) {
   CliApp cli;
   cli.app = std::make_unique<CLI::App>(
       "vkslam: published FPGA accelerators for SLAM re-expressed as Vulkan compute dataflow "
@@ -44,7 +44,12 @@ CliApp build_app() {
     }
     return who + ": " + std::string(e.what()) + " (see --help)\n";
   });
-  for (const Command& command : sorted_commands()) {
+  const std::vector<Command> sorted = sorted_commands();
+  const bool one = std::any_of(sorted.begin(), sorted.end(),
+                               [&](const Command& command) { return command.name == only; });
+  for (const Command& command : sorted) {
+    if (one && command.name != only)
+      continue;
     CLI::App* sub = app.add_subcommand(command.name, command.description);
     cli.actions[sub] = command.setup(*sub);
   }

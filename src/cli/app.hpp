@@ -15,7 +15,9 @@ struct CliApp {
   std::map<const CLI::App*, std::function<int()>> actions;
 };
 
-CliApp build_app();
+// With `only` naming a subcommand, just that one is added (the CLI fuzz target parses one
+// subcommand's arguments without building the twenty others for every input).
+CliApp build_app(const std::string& only = "");
 
 // The one line for a first argument that is not a subcommand ("" when it is one, or an option).
 std::string unknown_subcommand_message(const std::string& first_argument);
