@@ -48,8 +48,9 @@ CliApp build_app(const std::string& only) {
   const bool one = std::any_of(sorted.begin(), sorted.end(),
                                [&](const Command& command) { return command.name == only; });
   for (const Command& command : sorted) {
-    if (one && command.name != only)
+    if (one && command.name != only) {
       continue;
+    }
     CLI::App* sub = app.add_subcommand(command.name, command.description);
     cli.actions[sub] = command.setup(*sub);
   }
