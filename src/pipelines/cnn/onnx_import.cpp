@@ -399,6 +399,10 @@ Network OnnxImporter::run() {
       throw Error(source_ + ": node " + node_label() + ": unsupported operator '" +
                   node_->domain() + "." + op + "'");
     }
+    // Every operator read here writes output 0; the handlers may then name it freely.
+    if (node_->output_size() == 0 || node_->output(0).empty()) {
+      throw Error(source_ + ": node " + node_label() + ": '" + op + "' has no output");
+    }
     if (op == "Conv")
       convolution(false);
     else if (op == "ConvTranspose")

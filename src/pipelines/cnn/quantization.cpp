@@ -557,7 +557,7 @@ QuantizedNetwork load_fractions(const Network& network, const std::filesystem::p
   } catch (const nlohmann::json::exception& e) {
     throw Error(path.string() + ": not a fraction-length file (" + e.what() + ")");
   }
-  if (!doc.is_object() || doc.value("format", "") != "vkslam-int8-fractions" ||
+  if (!doc.is_object() || !doc.contains("format") || doc["format"] != "vkslam-int8-fractions" ||
       !doc.contains("fractions") || !doc["fractions"].is_object()) {
     throw Error(path.string() + ": not a vkslam-int8-fractions file");
   }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -139,9 +141,13 @@ class TfliteImporter {
     if (stride < 1 || dilation < 1)
       fail("stride " + std::to_string(stride) + " and dilation " + std::to_string(dilation) +
            " must be at least 1");
-    const int out = (in + stride - 1) / stride;
-    const int total = std::max((out - 1) * stride + (kernel - 1) * dilation + 1 - in, 0);
-    return {total / 2, total - total / 2};
+    // In 64 bits: the sizes come from the file and may be anything up to INT_MAX.
+    const std::int64_t out = (std::int64_t{in} + stride - 1) / stride;
+    const std::int64_t total = std::max<std::int64_t>(
+        (out - 1) * stride + (std::int64_t{kernel} - 1) * dilation + 1 - in, 0);
+    if (total > std::numeric_limits<int>::max())
+      fail("SAME padding of " + std::to_string(total) + " pixels is too large");
+    return {static_cast<int>(total / 2), static_cast<int>(total - total / 2)};
   }
 
   void conv(bool depthwise);

@@ -299,6 +299,13 @@ TEST(CnnInt8, SavedFractionLengthsQuantizeTheSameNetwork) {
   }
   util::write_text_atomic(path, "{\"format\": \"something else\"}");
   EXPECT_THROW(load_fractions(net, path), Error);
+  // Found by fuzz/int8_fractions_fuzz.cpp (fuzz/corpus/int8_fractions/regression-format-number):
+  // a "format" that is not a string escaped as nlohmann's type_error, not as vkslam::Error.
+  for (const char* text : {"{\"format\": 5}", "{\"format\": null, \"fractions\": {}}",
+                           "{\"format\": [\"vkslam-int8-fractions\"], \"fractions\": {}}"}) {
+    util::write_text_atomic(path, text);
+    EXPECT_THROW(load_fractions(net, path), Error) << text;
+  }
   std::filesystem::remove(path);
 }
 

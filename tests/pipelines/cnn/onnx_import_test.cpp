@@ -300,8 +300,10 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
 // read as two (a heap overflow: regression-mul-one-input), a constant allocated from its shape
 // before its data size was checked (regression-huge-constant), and a DEQUANTIZE whose output
 // shape holds more values than its input, read past the end by the CONV_2D after it
-// (regression-dequantize-shape), a stride of 0 (a division by zero: regression-stride-zero), and a
-// shape whose four ints multiply past int64 (regression-shape-elements-overflow).
+// (regression-dequantize-shape), a stride of 0 (a division by zero: regression-stride-zero), a
+// shape whose four ints multiply past int64 (regression-shape-elements-overflow), an ONNX node
+// with no output whose output 0 was read (regression-node-without-output), and SAME padding of a
+// dimension near INT_MAX overflowing int (regression-same-padding-overflow).
 TEST(ImportFuzzRegressions, EveryRegressionInputGivesOneLine) {
   namespace fs = std::filesystem;
   int inputs = 0;
