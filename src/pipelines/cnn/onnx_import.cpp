@@ -228,6 +228,13 @@ class OnnxImporter {
     t.data = std::move(data);
     return network_.add_tensor(std::move(t));
   }
+  // A dimension the file gives as a number (Resize's sizes or scaled size, MaxUnpool's
+  // output_shape): a whole number in 1..2^20, checked in double before it becomes an int.
+  int extent_from_file(double size, const std::string& what) {
+    if (!(size >= 1.0 && size <= double(1 << 20)) || std::floor(size) != size)
+      fail_node(what + " " + std::to_string(size) + " is not a whole number in 1..1048576");
+    return static_cast<int>(size);
+  }
   // Defines node output `i` as a new tensor and returns it.
   int define_output(int i, int rank = 4) {
     if (node_->output_size() <= i || node_->output(i).empty())
@@ -838,8 +845,10 @@ void OnnxImporter::max_unpool() {
     const Constant& shape = constant_input(2, "output_shape");
     if (shape.count() != 4)
       fail_node("output_shape must have 4 values");
-    out = Shape{int(shape.values[0]), int(shape.values[1]), int(shape.values[2]),
-                int(shape.values[3])};
+    out = Shape{extent_from_file(shape.values[0], "output_shape's batch"),
+                extent_from_file(shape.values[1], "output_shape's channels"),
+                extent_from_file(shape.values[2], "output_shape's height"),
+                extent_from_file(shape.values[3], "output_shape's width")};
   } else {
     out.h = (in.h - 1) * layer.stride_h + layer.kernel_h - layer.pad_top - layer.pad_bottom;
     out.w = (in.w - 1) * layer.stride_w + layer.kernel_w - layer.pad_left - layer.pad_right;
@@ -903,7 +912,8 @@ void OnnxImporter::resize(bool upsample) {
         fail_node("sizes must have 4 values");
       if (s.values[0] != 1 || s.values[1] != in.c)
         fail_node("only H and W may be resized");
-      sizes = std::pair<int, int>{int(s.values[2]), int(s.values[3])};
+      sizes = std::pair<int, int>{extent_from_file(s.values[2], "sizes' height"),
+                                  extent_from_file(s.values[3], "sizes' width")};
     }
   }
   int out_h, out_w;
@@ -915,13 +925,12 @@ void OnnxImporter::resize(bool upsample) {
       fail_node("scales must have 4 values");
     if (scales[0] != 1 || scales[1] != 1)
       fail_node("only H and W may be resized");
-    out_h = int(std::floor(in.h * scales[2]));
-    out_w = int(std::floor(in.w * scales[3]));
-    if (out_h != in.h * scales[2] || out_w != in.w * scales[3])
+    const double scaled_h = in.h * scales[2], scaled_w = in.w * scales[3];
+    if (std::floor(scaled_h) != scaled_h || std::floor(scaled_w) != scaled_w)
       fail_node("scales that do not give a whole output size are not supported");
+    out_h = extent_from_file(scaled_h, "the scaled height");
+    out_w = extent_from_file(scaled_w, "the scaled width");
   }
-  if (out_h < 1 || out_w < 1)
-    fail_node("the output would be empty");
   Layer layer;
   if (mode == "nearest") {
     // The runtime's nearest (see reference.hpp): Asymmetric floor(x * in / out), HalfPixel

@@ -302,8 +302,9 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
 // shape holds more values than its input, read past the end by the CONV_2D after it
 // (regression-dequantize-shape), a stride of 0 (a division by zero: regression-stride-zero), a
 // shape whose four ints multiply past int64 (regression-shape-elements-overflow), an ONNX node
-// with no output whose output 0 was read (regression-node-without-output), and SAME padding of a
-// dimension near INT_MAX overflowing int (regression-same-padding-overflow).
+// with no output whose output 0 was read (regression-node-without-output), SAME padding of a
+// dimension near INT_MAX overflowing int (regression-same-padding-overflow), and a Resize scale
+// whose output size (4.3e10) was converted to int (regression-resize-scale-overflow).
 TEST(ImportFuzzRegressions, EveryRegressionInputGivesOneLine) {
   namespace fs = std::filesystem;
   int inputs = 0;
