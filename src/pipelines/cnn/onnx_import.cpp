@@ -235,6 +235,13 @@ class OnnxImporter {
       fail_node(what + " " + std::to_string(size) + " is not a whole number in 1..1048576");
     return static_cast<int>(size);
   }
+  // An integer the file stores in a constant (pads, axes, a shape; kept as double): whole and
+  // within +-2^53, checked before it becomes an int64.
+  std::int64_t integer_from_file(double value, const std::string& what) {
+    if (!(std::abs(value) <= 9007199254740992.0) || std::floor(value) != value)
+      fail_node(what + " " + std::to_string(value) + " is not an integer");
+    return static_cast<std::int64_t>(value);
+  }
   // Defines node output `i` as a new tensor and returns it.
   int define_output(int i, int rank = 4) {
     if (node_->output_size() <= i || node_->output(i).empty())
@@ -816,7 +823,7 @@ void OnnxImporter::pad() {
     fill = attr_float("value", 0.0f);
   } else {
     for (double p : constant_input(1, "pads").values)
-      pads.push_back(std::int64_t(p));
+      pads.push_back(integer_from_file(p, "a pad"));
     if (has_input(2))
       fill = constant_input(2, "constant_value").values.at(0);
   }
@@ -867,7 +874,7 @@ void OnnxImporter::global_average_pool(bool reduce_mean) {
     std::vector<std::int64_t> axes = attr_ints("axes");
     if (axes.empty() && has_input(1)) {
       for (double a : constant_input(1, "axes").values)
-        axes.push_back(std::int64_t(a));
+        axes.push_back(integer_from_file(a, "an axis"));
     }
     for (auto& a : axes)
       if (a < 0)
@@ -1139,7 +1146,7 @@ void OnnxImporter::reshape_like() {
     const Constant& shape = constant_input(1, "shape");
     std::vector<std::int64_t> dims;
     for (double d : shape.values)
-      dims.push_back(std::int64_t(d));
+      dims.push_back(integer_from_file(d, "a dimension"));
     if (dims.size() == 2 && (dims[0] == 1 || dims[0] == 0 || dims[0] == -1) &&
         (dims[1] == -1 || dims[1] == volume))
       rank = 2;
@@ -1153,7 +1160,7 @@ void OnnxImporter::reshape_like() {
     std::vector<std::int64_t> axes = attr_ints("axes");
     if (axes.empty() && has_input(1))
       for (double a : constant_input(1, "axes").values)
-        axes.push_back(std::int64_t(a));
+        axes.push_back(integer_from_file(a, "an axis"));
     const int out_rank = op == "Squeeze" ? x.rank - int(axes.size()) : x.rank + int(axes.size());
     for (auto& a : axes)
       if (a < 0)

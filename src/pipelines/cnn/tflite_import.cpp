@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -723,8 +724,11 @@ void TfliteImporter::mean() {
   if (rank(in_id) != 4)
     fail("the input must be NHWC");
   std::vector<int> axes;
-  for (float a : constant(input_id(1), "the axes"))
+  for (float a : constant(input_id(1), "the axes")) {
+    if (!(a >= -4.0f && a <= 3.0f) || std::floor(a) != a)
+      fail("axis " + std::to_string(a) + " is not an integer in -4..3");
     axes.push_back(a < 0 ? int(a) + 4 : int(a));
+  }
   std::sort(axes.begin(), axes.end());
   if (axes != std::vector<int>{1, 2})
     fail("only a mean over H and W (axes 1, 2) is supported");

@@ -304,7 +304,9 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
 // shape whose four ints multiply past int64 (regression-shape-elements-overflow), an ONNX node
 // with no output whose output 0 was read (regression-node-without-output), SAME padding of a
 // dimension near INT_MAX overflowing int (regression-same-padding-overflow), and a Resize scale
-// whose output size (4.3e10) was converted to int (regression-resize-scale-overflow).
+// whose output size (4.3e10) was converted to int (regression-resize-scale-overflow), and NaNs
+// converted to integers: an ONNX pad (regression-pad-nan) and a TFLite MEAN axis
+// (regression-mean-axis-nan).
 TEST(ImportFuzzRegressions, EveryRegressionInputGivesOneLine) {
   namespace fs = std::filesystem;
   int inputs = 0;
