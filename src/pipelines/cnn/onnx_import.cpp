@@ -242,6 +242,13 @@ class OnnxImporter {
       fail_node(what + " " + std::to_string(value) + " is not an integer");
     return static_cast<std::int64_t>(value);
   }
+  // Input `i` as a constant of exactly one value (Clip's min and max, Pad's constant_value).
+  double scalar_input(int i, const char* what) {
+    const Constant& c = constant_input(i, what);
+    if (c.values.size() != 1)
+      fail_node(std::string(what) + " must hold one value, not " + std::to_string(c.values.size()));
+    return c.values[0];
+  }
   // Defines node output `i` as a new tensor and returns it.
   int define_output(int i, int rank = 4) {
     if (node_->output_size() <= i || node_->output(i).empty())
@@ -727,9 +734,9 @@ void OnnxImporter::clip() {
     high = attr_float("max", std::numeric_limits<float>::max());
   } else {
     if (has_input(1))
-      low = constant_input(1, "min").values.at(0);
+      low = scalar_input(1, "min");
     if (has_input(2))
-      high = constant_input(2, "max").values.at(0);
+      high = scalar_input(2, "max");
   }
   if (low == 0.0 && high == 6.0) {
     activation(Activation::Relu6);
@@ -825,7 +832,7 @@ void OnnxImporter::pad() {
     for (double p : constant_input(1, "pads").values)
       pads.push_back(integer_from_file(p, "a pad"));
     if (has_input(2))
-      fill = constant_input(2, "constant_value").values.at(0);
+      fill = scalar_input(2, "constant_value");
   }
   if (fill != 0)
     fail_node("only zero padding is supported");

@@ -71,6 +71,10 @@ class TfliteImporter {
   // NHWC (or [N, C]) dims as the Network's NCHW shape.
   Shape nchw(int id) const {
     const std::vector<int> d = dims(id);
+    for (int v : d)
+      if (v < 1)
+        fail("tensor '" + tensor_name(id) + "' has a dimension of " + std::to_string(v) +
+             " (each must be at least 1)");
     if (d.size() == 4)
       return Shape{d[0], d[3], d[1], d[2]};
     if (d.size() == 2)

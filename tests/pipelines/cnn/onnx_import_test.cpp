@@ -306,7 +306,9 @@ TEST(OnnxImportDims, InitializerDimensionsBeyondAnyProtobufGiveOneLine) {
 // dimension near INT_MAX overflowing int (regression-same-padding-overflow), and a Resize scale
 // whose output size (4.3e10) was converted to int (regression-resize-scale-overflow), and NaNs
 // converted to integers: an ONNX pad (regression-pad-nan) and a TFLite MEAN axis
-// (regression-mean-axis-nan).
+// (regression-mean-axis-nan); an ONNX Clip whose min holds no value, read with .at(0)
+// (regression-clip-empty-min), and a TFLite tensor of -1 channels that sized a vector
+// (regression-negative-channels): both escaped as std exceptions.
 TEST(ImportFuzzRegressions, EveryRegressionInputGivesOneLine) {
   namespace fs = std::filesystem;
   int inputs = 0;
