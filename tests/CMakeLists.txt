@@ -82,13 +82,18 @@ set_tests_properties(Package.InstallBuildAndRunExamples PROPERTIES
 # Under VKSLAM_SANITIZE the Python module is instrumented but python3 is not: the ASan runtime has
 # to be the first library in the process, so the Python tests preload it, and leak checking is
 # off for them (CPython's own allocations that live until exit would be reported; our code's
-# leaks are caught by the C++ tests, which run the same code with leak checking on).
+# leaks are caught by the C++ tests, which run the same code with leak checking on). libstdc++ is
+# preloaded after it: ASan's __cxa_throw interceptor looks for the real one when the runtime
+# starts, and python3 does not load libstdc++ itself ("CHECK failed: real___cxa_throw != 0" at the
+# module's first C++ exception otherwise).
 set(python_sanitizer_env "")
 if(VKSLAM_SANITIZE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(python_sanitizer_env
-      ";LD_PRELOAD=${libasan};ASAN_OPTIONS=detect_leaks=0:suppressions=${PROJECT_SOURCE_DIR}/tools/sanitizers/asan.supp")
+      ";LD_PRELOAD=${libasan}:${libstdcxx};ASAN_OPTIONS=detect_leaks=0:suppressions=${PROJECT_SOURCE_DIR}/tools/sanitizers/asan.supp")
 endif()
 
 # The Python module from the build tree, as the README says: PYTHONPATH=build/python.

@@ -39,7 +39,9 @@ python_preload=()
 asan_runtime=$(ldd "$libvkslam" | awk '/libasan/ {print $3}')
 if [[ -n $asan_runtime ]]; then
   preload=(env "LD_PRELOAD=$asan_runtime")
-  python_preload=(env "LD_PRELOAD=$asan_runtime" "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0")
+  # libstdc++ after it, so that ASan's __cxa_throw interceptor finds the real one (tests/CMakeLists.txt).
+  libstdcxx=$(ldd "$libvkslam" | awk '/libstdc\+\+/ {print $3}')
+  python_preload=(env "LD_PRELOAD=$asan_runtime:$libstdcxx" "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0")
 fi
 
 launcher=()
