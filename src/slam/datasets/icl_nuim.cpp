@@ -130,7 +130,6 @@ cv::Mat read_icl_nuim_depth(const fs::path& path, const Intrinsics& intrinsics) 
   const char* const begin = text.data();
   const char* const end = begin + text.size();
   const char* p = begin;
-  std::size_t count = 0;
   while (true) {
     while (p < end && std::isspace(static_cast<unsigned char>(*p))) {
       ++p;
@@ -139,7 +138,7 @@ cv::Mat read_icl_nuim_depth(const fs::path& path, const Intrinsics& intrinsics) 
       break;
     }
     const std::size_t offset = static_cast<std::size_t>(p - begin);
-    if (count == expected) {
+    if (values.size() == expected) {
       throw Error(name + ": byte " + std::to_string(offset) + ": more than " +
                   std::to_string(expected) + " values (" +
                   describe_size(intrinsics.width, intrinsics.height) + ")");
@@ -160,16 +159,15 @@ cv::Mat read_icl_nuim_depth(const fs::path& path, const Intrinsics& intrinsics) 
       throw Error(name + ": byte " + std::to_string(offset) + ": ray length " +
                   std::string(p, next) + " is not a finite distance >= 0");
     }
-    const int u = static_cast<int>(count % static_cast<std::size_t>(intrinsics.width));
-    const int v = static_cast<int>(count / static_cast<std::size_t>(intrinsics.width));
+    const int u = static_cast<int>(values.size() % static_cast<std::size_t>(intrinsics.width));
+    const int v = static_cast<int>(values.size() / static_cast<std::size_t>(intrinsics.width));
     const double x = (u - intrinsics.cx) / intrinsics.fx;
     const double y = (v - intrinsics.cy) / intrinsics.fy;
     values.push_back(static_cast<float>(ray_m / std::sqrt(x * x + y * y + 1.0)));
-    ++count;
     p = next;
   }
-  if (count != expected) {
-    throw Error(name + ": " + std::to_string(count) + " values, expected " +
+  if (values.size() != expected) {
+    throw Error(name + ": " + std::to_string(values.size()) + " values, expected " +
                 std::to_string(expected) + " (" +
                 describe_size(intrinsics.width, intrinsics.height) + "): truncated?");
   }
