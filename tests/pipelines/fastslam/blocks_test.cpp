@@ -5,6 +5,7 @@
 // double at 16..65536 particles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -264,14 +265,39 @@ TEST(FastSlamBlocks, ResampleAncestorsEqualCpuSystematicResampling) {
     const float offset = u(rng);
     blocks.resample(summary, offset);
     const auto want = ref::systematic_resample(poses, float(summary.max_log_weight), offset);
-    EXPECT_EQ(blocks.ancestors(), want) << n;
+    const auto got = blocks.ancestors();
+    ASSERT_EQ(got.size(), want.size());
+    // The GPU sums the weights in float, the reference in double: where a threshold
+    // (i + offset) / n falls within float rounding of a cumulative-weight boundary, either
+    // neighbour is a right answer. Any other difference is a wrong ancestor.
+    std::vector<double> cumulative(n);
+    double sum = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      sum += std::exp(double(poses[i].log_weight) - double(float(summary.max_log_weight)));
+      cumulative[i] = sum;
+    }
+    const double rounding = 1e-5 * sum;
+    std::uint32_t rounding_ties = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (got[i] == want[i]) {
+        continue;
+      }
+      ++rounding_ties;
+      ASSERT_LT(got[i], n) << n << " particle " << i;
+      const double target = (double(i) + double(offset)) * sum / double(n);
+      const double lower = got[i] == 0 ? 0.0 : cumulative[got[i] - 1];
+      EXPECT_GE(target, lower - rounding) << n << " particle " << i << " ancestor " << got[i];
+      EXPECT_LE(target, cumulative[got[i]] + rounding)
+          << n << " particle " << i << " ancestor " << got[i];
+    }
+    EXPECT_LE(rounding_ties, std::max(1u, n / 256)) << n;
     const auto next = blocks.poses();
     const auto next_map = blocks.map();
     for (std::uint32_t i = 0; i < n; ++i) {
-      ASSERT_EQ(next[i].x, poses[want[i]].x);
+      ASSERT_EQ(next[i].x, poses[got[i]].x);
       ASSERT_EQ(next[i].log_weight, 0.0f);
       for (std::uint32_t l = 0; l < capacity; ++l) {
-        ASSERT_EQ(next_map[i * capacity + l].theta, float(want[i]));
+        ASSERT_EQ(next_map[i * capacity + l].theta, float(got[i]));
         ASSERT_EQ(next_map[i * capacity + l].rho, float(l));
       }
     }
