@@ -53,7 +53,8 @@ if(TARGET vkslam_test_vulkan)
   vkslam_add_test_folder(dsslam slam/dsslam vkslam_test_vulkan vkslam_dsslam vkslam_synthetic)
 endif()
 # The public API through libvkslam, linked as an outside program links it.
-vkslam_add_test_folder(api api vkslam::vkslam opencv_imgcodecs opencv_imgproc opencv_features2d)
+vkslam_add_test_folder(api api vkslam::vkslam opencv_imgcodecs opencv_imgproc opencv_features2d
+                       opencv_dnn)
 # The Segmenter's test renders its frames with `vkslam synth`.
 if(TARGET test_api)
   add_dependencies(test_api vkslam)

@@ -20,6 +20,7 @@
 #include "vkslam/context.hpp"
 #include "vkslam/error.hpp"
 #include "vkslam/graph.hpp"
+#include "vkslam/precision.hpp"
 
 namespace vkslam {
 
@@ -27,10 +28,7 @@ namespace slam {
 class ModelSegmenter;
 }
 
-enum class SegmenterPrecision {
-  Fp32,  // the network's own float weights and activations
-  Int8,  // 8-bit dynamic fixed point: fraction lengths calibrated on calibration images
-};
+using SegmenterPrecision = Precision;  // the name the Segmenter had before vkslam::Network
 
 struct SegmenterParams {
   SegmenterPrecision precision = SegmenterPrecision::Fp32;

@@ -7,6 +7,8 @@
 #include "vkslam/fastslam.hpp"
 #include "vkslam/graph.hpp"
 #include "vkslam/kinect_fusion.hpp"
+#include "vkslam/network.hpp"
 #include "vkslam/orb_extractor.hpp"
+#include "vkslam/precision.hpp"
 #include "vkslam/segmenter.hpp"
 #include "vkslam/version.hpp"

@@ -31,8 +31,9 @@ struct Shape {
     std::int64_t e = n;
     if (__builtin_mul_overflow(e, std::int64_t{c}, &e) ||
         __builtin_mul_overflow(e, std::int64_t{h}, &e) ||
-        __builtin_mul_overflow(e, std::int64_t{w}, &e))
+        __builtin_mul_overflow(e, std::int64_t{w}, &e)) {
       return std::numeric_limits<std::int64_t>::max();
+    }
     return e;
   }
   bool operator==(const Shape&) const = default;
