@@ -124,6 +124,11 @@ const Registration registration{{
                      "Inliers under which the frame becomes the keyframe")
           ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
           ->capture_default_str();
+      app.add_option("--guided-radius", r.odometry.guided_radius_px,
+                     "Match within this radius (px) of where the constant-velocity motion puts "
+                     "each keypoint in the keyframe (0: against the whole keyframe)")
+          ->check(CLI::Range(0.0, 1000.0))
+          ->capture_default_str();
       app.add_option("--nfeatures", r.orb.features, "ORB keypoints per frame at most")
           ->check(CLI::Range(10, 100000))
           ->capture_default_str();

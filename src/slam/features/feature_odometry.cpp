@@ -6,6 +6,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "slam/features/guided_matching.hpp"
 #include "util/error.hpp"
 
 namespace vkslam::slam {
@@ -147,37 +148,13 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
 
   r.reference = keyframe_;
   if (enough) {
-    const auto match_start = Clock::now();
-    r.matched = frontend_.match(frame->descriptors, keyframe_->descriptors);
-    r.match_ms = ms_since(match_start);
-    r.matches = r.matched.size();
-    r.matched_to_keyframe = true;
-
-    const auto ransac_start = Clock::now();
-    std::vector<Eigen::Vector3d> from, to;
-    std::vector<double> weights;
-    from.reserve(r.matched.size());
-    to.reserve(r.matched.size());
-    for (const cv::DMatch& m : r.matched) {
-      from.push_back(frame->points.at(static_cast<std::size_t>(m.queryIdx)));
-      to.push_back(keyframe_->points.at(static_cast<std::size_t>(m.trainIdx)));
-      if (options_.weight_by_depth_noise) {
-        const double a = depth_noise_sigma_m(from.back().z());
-        const double b = depth_noise_sigma_m(to.back().z());
-        weights.push_back(1.0 / (a * a + b * b));
-      }
+    std::optional<Eigen::Isometry3d> predicted;
+    if (options_.guided_radius_px > 0 && last_motion_) {
+      predicted = keyframe_->world_from_camera.inverse() * last_pose_ * *last_motion_;
     }
-    RansacOptions ransac = options_.ransac;
-    ransac.seed = options_.ransac.seed + r.index;  // repeatable, but not the same draws each frame
-    const RigidMotionResult motion = estimate_rigid_motion(from, to, ransac, weights);
-    r.ransac_ms = ms_since(ransac_start);
-    r.inlier_mask = motion.inlier_mask;
-    if (motion.ok) {
-      r.tracked = true;
-      r.inliers = motion.inliers;
-      r.keyframe_from_frame = motion.T_to_from;
-    } else {
-      r.failure = motion.failure;
+    match_and_estimate(*frame, predicted, r);
+    if (r.guided && !r.tracked) {  // the prediction was off: match without it
+      match_and_estimate(*frame, std::nullopt, r);
     }
   } else {
     r.failure = std::to_string(frame->points.size()) + " keypoints with depth, fewer than " +
@@ -187,6 +164,7 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
   if (r.tracked) {
     consecutive_lost_ = 0;
     r.world_from_camera = keyframe_->world_from_camera * r.keyframe_from_frame;
+    last_motion_ = last_pose_.inverse() * r.world_from_camera;
     last_pose_ = r.world_from_camera;
     const bool new_keyframe =
         r.inliers < options_.keyframe_min_inliers ||
@@ -198,6 +176,7 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
   } else {
     r.lost = true;
     r.world_from_camera = last_pose_;
+    last_motion_.reset();
     if (++consecutive_lost_ >= options_.max_lost_before_reset && enough) {
       consecutive_lost_ = 0;
       make_keyframe(last_pose_);
@@ -206,6 +185,53 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
   r.frame = frame;
   r.total_ms = ms_since(start);
   return r;
+}
+
+void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
+                                         const std::optional<Eigen::Isometry3d>& predicted,
+                                         OdometryFrameResult& r) {
+  const auto match_start = Clock::now();
+  r.guided = false;
+  r.matched.clear();
+  if (predicted) {
+    GuidedMatchOptions guided;
+    guided.radius_px = options_.guided_radius_px;
+    r.matched = guided_match(frame, *keyframe_, *predicted, intrinsics_, guided);
+    r.guided = r.matched.size() >= options_.guided_min_matches;
+  }
+  if (!r.guided) {
+    r.matched = frontend_.match(frame.descriptors, keyframe_->descriptors);
+  }
+  r.match_ms += ms_since(match_start);
+  r.matches = r.matched.size();
+  r.matched_to_keyframe = true;
+  {
+    const auto ransac_start = Clock::now();
+    std::vector<Eigen::Vector3d> from, to;
+    std::vector<double> weights;
+    from.reserve(r.matched.size());
+    to.reserve(r.matched.size());
+    for (const cv::DMatch& m : r.matched) {
+      from.push_back(frame.points.at(static_cast<std::size_t>(m.queryIdx)));
+      to.push_back(keyframe_->points.at(static_cast<std::size_t>(m.trainIdx)));
+      if (options_.weight_by_depth_noise) {
+        const double a = depth_noise_sigma_m(from.back().z());
+        const double b = depth_noise_sigma_m(to.back().z());
+        weights.push_back(1.0 / (a * a + b * b));
+      }
+    }
+    RansacOptions ransac = options_.ransac;
+    ransac.seed = options_.ransac.seed + r.index;  // repeatable, but not the same draws each frame
+    const RigidMotionResult motion = estimate_rigid_motion(from, to, ransac, weights);
+    r.ransac_ms += ms_since(ransac_start);
+    r.inlier_mask = motion.inlier_mask;
+    r.tracked = motion.ok;
+    r.failure = motion.ok ? std::string() : motion.failure;
+    if (motion.ok) {
+      r.inliers = motion.inliers;
+      r.keyframe_from_frame = motion.T_to_from;
+    }
+  }
 }
 
 }  // namespace vkslam::slam

@@ -20,6 +20,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/core/types.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,13 @@ struct FeatureOdometryOptions {
   double keyframe_max_rotation_deg = 15.0;
   std::size_t max_lost_before_reset = 3;
   Eigen::Isometry3d initial_pose = Eigen::Isometry3d::Identity();
+  // Guided matching (guided_matching.hpp) after two tracked frames in a row: the constant-
+  // velocity prediction of the frame's pose, and a search within this radius (pixels) of where
+  // it puts each keypoint in the keyframe; 0: every frame is matched by the frontend against
+  // the whole keyframe. With fewer than `guided_min_matches` guided matches, or when RANSAC
+  // fails on them, the frame is matched by the frontend as without guidance.
+  double guided_radius_px = 0;
+  std::size_t guided_min_matches = 40;
 };
 
 // One frame's features with depth, as kept for a keyframe.
@@ -98,6 +106,7 @@ struct OdometryFrameResult {
   bool lost = false;                 // tracking was attempted and failed
   bool keyframe = false;             // this frame became the keyframe
   bool matched_to_keyframe = false;  // matching and RANSAC ran
+  bool guided = false;               // the matches are guided ones (see guided_radius_px)
   std::string failure;               // why, when lost
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d keyframe_from_frame = Eigen::Isometry3d::Identity();
@@ -137,11 +146,20 @@ class FeatureOdometry {
   std::size_t keyframes() const { return keyframes_; }
 
  private:
+  // Matches `frame` against the keyframe (guided by `predicted` keyframe_from_frame where given)
+  // and estimates the motion by RANSAC, into r's matches, inliers, pose and failure.
+  void match_and_estimate(const FrameFeatures& frame,
+                          const std::optional<Eigen::Isometry3d>& predicted,
+                          OdometryFrameResult& r);
+
   FeatureFrontend& frontend_;
   Intrinsics intrinsics_;
   FeatureOdometryOptions options_;
   std::shared_ptr<const FrameFeatures> keyframe_;
   Eigen::Isometry3d last_pose_;
+  // The camera's motion over the last step (previous_from_last) while the last two frames were
+  // tracked, for the constant-velocity prediction.
+  std::optional<Eigen::Isometry3d> last_motion_;
   std::size_t frames_ = 0;
   std::size_t keyframes_ = 0;
   std::size_t consecutive_lost_ = 0;

@@ -104,6 +104,29 @@ TEST(FeatureOdometry, FollowsTheXyzSequence) {
               kWidth, kHeight, e.ate.rmse_m, e.rpe.rmse_m, run.keyframes);
 }
 
+// With guided matching every frame after the first two tracked ones is matched in windows around
+// the constant-velocity prediction (the xyz motion is smooth) and the trajectory stays as good.
+TEST(FeatureOdometry, GuidedMatchingFollowsTheXyzSequence) {
+  const test::TempDir dir;
+  const slam::TumRgbdDataset dataset(write_sequence(dir, synth::Motion::Xyz, kFrames));
+  slam::FeatureOdometryOptions options;
+  options.guided_radius_px = 10;
+  const OdometryRun run = run_odometry(dataset, options);
+  ASSERT_EQ(run.results.size(), kFrames);
+  std::size_t guided = 0;
+  for (const auto& r : run.results) {
+    SCOPED_TRACE("frame " + std::to_string(r.index));
+    EXPECT_FALSE(r.lost) << r.failure;
+    EXPECT_FALSE(r.guided && r.index < 2) << "no motion to predict from yet";
+    guided += r.guided;
+  }
+  EXPECT_GE(guided, kFrames - 4);
+  const slam::TrajectoryEvaluation e = slam::evaluate_trajectory(run.truth, run.estimate);
+  EXPECT_LT(e.ate.rmse_m, kAteBoundM);
+  std::printf("xyz, guided (10 px): ATE RMSE %.4f m, %zu of %u frames guided\n", e.ate.rmse_m,
+              guided, kFrames);
+}
+
 // The estimate is in the first camera's frame: the motion between frames 0 and k must match the
 // ground truth's (not only after the alignment the ATE makes).
 TEST(FeatureOdometry, RelativeMotionMatchesTheGroundTruth) {
