@@ -8,6 +8,9 @@
 namespace vkslam {
 namespace {
 
+constexpr const char* kInternal = "dynamic filter: ";
+constexpr const char* kFront = "DynamicFilter: ";
+
 dynfilter::DynamicFilterConfig runtime_config(const DynamicFilterParams& p) {
   dynfilter::DynamicFilterConfig c;
   c.kernel_w = p.kernel_width;
@@ -39,11 +42,13 @@ DynamicFilter::DynamicFilter(Context& context, std::uint32_t person_width,
     throw Error("DynamicFilter: depth_units_per_metre " +
                 std::to_string(params.depth_units_per_metre) + " must be positive");
   }
-  impl_ = std::make_unique<dynfilter::DynamicFilter>(
-      detail::ContextAccess::runtime(context),
-      dynfilter::MapSize{static_cast<int>(person_width), static_cast<int>(person_height)},
-      dynfilter::MapSize{static_cast<int>(depth_width), static_cast<int>(depth_height)},
-      runtime_config(params));
+  impl_ = detail::with_front_name(kInternal, kFront, [&] {
+    return std::make_unique<dynfilter::DynamicFilter>(
+        detail::ContextAccess::runtime(context),
+        dynfilter::MapSize{static_cast<int>(person_width), static_cast<int>(person_height)},
+        dynfilter::MapSize{static_cast<int>(depth_width), static_cast<int>(depth_height)},
+        runtime_config(params));
+  });
 }
 
 DynamicFilter::~DynamicFilter() = default;
@@ -64,7 +69,8 @@ FilteredDepth DynamicFilter::apply(const cv::Mat& person, const cv::Mat& depth) 
         "got " +
         cv::typeToString(person.type()));
   }
-  dynfilter::FilteredDepth out = impl_->apply(person, depth_m);
+  dynfilter::FilteredDepth out =
+      detail::with_front_name(kInternal, kFront, [&] { return impl_->apply(person, depth_m); });
   return {std::move(out.depth_m), std::move(out.expanded_mask)};
 }
 

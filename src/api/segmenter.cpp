@@ -7,6 +7,9 @@
 namespace vkslam {
 namespace {
 
+constexpr const char* kInternal = "segmentation: ";
+constexpr const char* kFront = "Segmenter: ";
+
 std::vector<cv::Mat> checked_calibration(const std::vector<cv::Mat>& images) {
   std::vector<cv::Mat> out;
   const std::size_t n = std::min(images.size(), slam::kMaxCalibrationImages);
@@ -35,9 +38,11 @@ Segmenter::Segmenter(Context& context, const std::string& model_spec,
         "Segmenter: int8 precision needs calibration images (SegmenterParams::"
         "calibration_images)");
   }
-  impl_ = std::make_unique<slam::ModelSegmenter>(
-      detail::ContextAccess::runtime(context), slam::load_segmentation_model(model_spec), precision,
-      checked_calibration(params.calibration_images));
+  impl_ = detail::with_front_name(kInternal, kFront, [&] {
+    return std::make_unique<slam::ModelSegmenter>(
+        detail::ContextAccess::runtime(context), slam::load_segmentation_model(model_spec),
+        precision, checked_calibration(params.calibration_images));
+  });
 }
 
 Segmenter::~Segmenter() = default;
@@ -52,7 +57,8 @@ Segmentation Segmenter::segment(const cv::Mat& image) {
         "got " +
         cv::typeToString(image.type()));
   }
-  const cnn::Segmentation s = impl_->segment(image);
+  const cnn::Segmentation s =
+      detail::with_front_name(kInternal, kFront, [&] { return impl_->segment(image); });
   Segmentation out;
   out.classes = s.classes;
   if (impl_->model().person()) {

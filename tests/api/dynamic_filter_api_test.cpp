@@ -7,6 +7,8 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 #include <vkslam/vkslam.hpp>
 
 #include "api_support.hpp"
@@ -141,28 +143,31 @@ TEST(DynamicFilterApi, Uint8MaskAtAnotherSizeAndRawDepthMatchEquations4To6) {
   EXPECT_EQ(context.validation_messages(), 0u);
 }
 
-TEST(DynamicFilterApi, BadInputIsAOneLineError) {
+TEST(DynamicFilterApi, BadInputIsAOneLineErrorNamingTheType) {
   vkslam::Context context(validated());
   vkslam::DynamicFilterParams bad;
   bad.beta = 1.5f;
-  EXPECT_NE(error_of([&] { vkslam::DynamicFilter(context, 8, 8, 8, 8, bad); }).find("beta"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] { vkslam::DynamicFilter(context, 0, 8, 8, 8); }).find("person map size"),
-            std::string::npos);
   vkslam::DynamicFilterParams units;
   units.depth_units_per_metre = 0;
-  EXPECT_NE(error_of([&] {
-              vkslam::DynamicFilter(context, 8, 8, 8, 8, units);
-            }).find("depth_units_per_metre"),
-            std::string::npos);
   vkslam::DynamicFilter filter(context, 8, 8, 16, 16);
   const cv::Mat person(8, 8, CV_32F, cv::Scalar(0)), depth(16, 16, CV_32F, cv::Scalar(1));
-  EXPECT_NE(error_of([&] { filter.apply(person, cv::Mat(16, 16, CV_64F)); }).find("64F"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] { filter.apply(cv::Mat(8, 8, CV_16U), depth); }).find("16U"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] { filter.apply(person, cv::Mat(8, 8, CV_32F)); }).find("depth"),
-            std::string::npos);
+  // What each message must name; the beta and map-size checks are the pipeline's own, whose
+  // messages come out under the front type's name too.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {error_of([&] { vkslam::DynamicFilter(context, 8, 8, 8, 8, bad); }), "beta"},
+      {error_of([&] { vkslam::DynamicFilter(context, 0, 8, 8, 8); }), "person map size"},
+      {error_of([&] { vkslam::DynamicFilter(context, 8, 8, 8, 8, units); }),
+       "depth_units_per_metre"},
+      {error_of([&] { filter.apply(person, cv::Mat(16, 16, CV_64F)); }), "64F"},
+      {error_of([&] { filter.apply(cv::Mat(8, 8, CV_16U), depth); }), "16U"},
+      {error_of([&] { filter.apply(person, cv::Mat(8, 8, CV_32F)); }), "depth"},
+      {error_of([&] { filter.apply(cv::Mat(4, 4, CV_32F), depth); }), "person map"},
+  };
+  for (const auto& [message, names] : cases) {
+    EXPECT_EQ(message.rfind("DynamicFilter: ", 0), 0u) << message;
+    EXPECT_NE(message.find(names), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
   EXPECT_EQ(context.validation_messages(), 0u);
 }
 

@@ -221,4 +221,13 @@ TEST_F(NetworkApi, BadInputsAndModelsAreOneLineErrors) {
   }
 }
 
+// The test graphs are for Network, but one of them shows what Segmenter says of a model it cannot
+// take: three outputs where it needs one, in a message under its own name.
+TEST_F(NetworkApi, SegmenterRefusesAModelOfThreeOutputsUnderItsOwnName) {
+  const std::string message =
+      error_of([&] { vkslam::Segmenter(context(), model("segnet_block")); });
+  EXPECT_EQ(message.rfind("Segmenter: network", 0), 0u) << message;
+  EXPECT_NE(message.find("one input and one"), std::string::npos) << message;
+}
+
 }  // namespace
