@@ -97,7 +97,7 @@ py::array pose_array(const cv::Matx44d& pose) {
 PYBIND11_MODULE(vkslam, m) {
   namespace py = pybind11;
   m.doc() =
-      "vkslam: SLAM pipelines as Vulkan compute graphs (KinectFusion, ORB, Segmenter, "
+      "vkslam: SLAM pipelines as Vulkan compute graphs (KinectFusion, ORB, Network, Segmenter, "
       "DynamicFilter, FastSlam) on numpy arrays";
   m.attr("__version__") = VKSLAM_VERSION_STRING;
   py::register_exception<vkslam::Error>(m, "Error", PyExc_RuntimeError);
