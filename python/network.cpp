@@ -39,11 +39,15 @@ std::vector<std::vector<float>> input_vectors(const py::object& arrays, const st
   std::vector<std::vector<float>> out;
   for (std::size_t i = 0; i < items.size(); ++i) {
     FloatArray a;
+    bool converted = true;
     try {
       a = items[i].cast<FloatArray>();
     } catch (const py::cast_error&) {
-      throw Error(what + " " + std::to_string(i) + ": not an array of numbers");
+      converted = false;
     } catch (const py::error_already_set&) {  // numpy could not convert it
+      converted = false;
+    }
+    if (!converted) {
       throw Error(what + " " + std::to_string(i) + ": not an array of numbers");
     }
     out.emplace_back(a.data(), a.data() + a.size());

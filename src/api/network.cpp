@@ -13,7 +13,6 @@ namespace detail {
 
 struct NetworkImpl {
   std::string spec;
-  Precision precision = Precision::Fp32;
   NetworkSchedule schedule = NetworkSchedule::Fused;
   std::vector<TensorSpec> inputs, outputs;
   std::optional<cnn::NetworkRuntime> fp32;
@@ -60,7 +59,6 @@ Network::Network(Context& context, const std::string& model_spec, const NetworkP
     : impl_(std::make_unique<detail::NetworkImpl>()) {
   vk::Context& runtime = detail::ContextAccess::runtime(context);
   impl_->spec = model_spec;
-  impl_->precision = params.precision;
   impl_->schedule = params.schedule;
   cnn::Network network = slam::load_segmentation_model(model_spec).network;
   impl_->inputs = specs_of(network, network.inputs);
@@ -116,7 +114,7 @@ const std::string& Network::model_spec() const {
   return impl_->spec;
 }
 Precision Network::precision() const {
-  return impl_->precision;
+  return impl_->int8 ? Precision::Int8 : Precision::Fp32;
 }
 NetworkSchedule Network::schedule() const {
   return impl_->schedule;

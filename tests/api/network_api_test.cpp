@@ -151,7 +151,8 @@ TEST_F(NetworkApi, SegnetBlockShapesAndTheSeedsPipelineModes) {
   EXPECT_EQ(fused.outputs()[2].name, "indices");
   EXPECT_EQ(fused.outputs()[2].h, 6);
   EXPECT_EQ(fused.outputs()[2].w, 8);
-  // conv1 takes the pool (01), conv2 the unpool (10), conv3 neither (00); BN folded.
+  // conv1 takes the pool (01), conv2 the unpool (10), conv3 neither (00). As it runs: conv1 (BN
+  // folded, ReLU fused), pool, conv2 (ReLU6 fused), unpool, conv3, argmax.
   EXPECT_EQ(fused.mode_sequence(), "01-10-00");
   EXPECT_EQ(fused.layer_count(), 6);
   vkslam::NetworkParams params;
