@@ -109,7 +109,7 @@ const Registration registration{{
           ->check(CLI::Range(0.01, 100.0))
           ->capture_default_str();
       app.add_option("--min-moving-points", r.min_moving_points,
-                     "Moving points that make a person region dynamic")
+                     "Moving points on people that make the person mask dynamic")
           ->check(CLI::Range(1, 100000))
           ->capture_default_str();
       app.add_option("--expand-kernel", r.expansion.kernel_w,

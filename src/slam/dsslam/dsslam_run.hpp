@@ -37,7 +37,7 @@ struct DsslamRunOptions {
   MatchOptions match;
   FeatureOdometryOptions odometry;
   MovingCheckOptions moving;
-  int min_moving_points = 2;                 // moving points that make a person region dynamic
+  int min_moving_points = 2;  // moving points on people that make the person mask dynamic
   dynfilter::DynamicFilterConfig expansion;  // eq. 4-5's mean filter and threshold
   bool dense = false;
   std::uint32_t max_frames = 0;      // 0: all

@@ -25,32 +25,23 @@ cv::Mat dynamic_person_regions(const cv::Mat& person_mask,
   }
   cv::Mat labels;
   const int count = cv::connectedComponents(person_mask > 0, labels, 8, CV_32S);
-  std::vector<int> moving_in(static_cast<std::size_t>(count), 0);
+  int moving_on_people = 0;
   for (const cv::Point2f& p : moving_points) {
     const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
-    if (x >= 0 && y >= 0 && x < labels.cols && y < labels.rows) {
-      ++moving_in[static_cast<std::size_t>(labels.at<int>(y, x))];
+    if (x >= 0 && y >= 0 && x < labels.cols && y < labels.rows && labels.at<int>(y, x) > 0) {
+      ++moving_on_people;
     }
   }
-  std::vector<std::uint8_t> dynamic(static_cast<std::size_t>(count), 0);
-  int n_dynamic = 0;
-  for (int k = 1; k < count; ++k) {
-    dynamic[static_cast<std::size_t>(k)] =
-        all_regions || moving_in[static_cast<std::size_t>(k)] >= min_moving_points;
-    n_dynamic += dynamic[static_cast<std::size_t>(k)];
-  }
+  const bool dynamic = all_regions || moving_on_people >= min_moving_points;
   if (regions) {
     *regions = count - 1;
   }
   if (dynamic_regions) {
-    *dynamic_regions = n_dynamic;
+    *dynamic_regions = dynamic ? count - 1 : 0;
   }
-  cv::Mat out(person_mask.size(), CV_8UC1);
-  for (int y = 0; y < labels.rows; ++y) {
-    for (int x = 0; x < labels.cols; ++x) {
-      out.at<std::uint8_t>(y, x) =
-          dynamic[static_cast<std::size_t>(labels.at<int>(y, x))] ? 255 : 0;
-    }
+  cv::Mat out = cv::Mat::zeros(person_mask.size(), CV_8UC1);
+  if (dynamic) {
+    out.setTo(255, labels > 0);
   }
   return out;
 }

@@ -1,10 +1,10 @@
 #pragma once
-// DS-SLAM's removal of dynamic features: a person region (a connected component of the
-// segmentation's person mask) that holds moving points of the moving-consistency check is
-// dynamic, and every ORB feature inside a dynamic region (whatever its pyramid level: keypoints
-// are in level-0 pixels) is dropped before matching and pose estimation. The regions are first
-// expanded as the dynamic-filtering seed expands its masks (mean filter, threshold; eq. 4-5,
-// pipelines/dynfilter), which also removes the features that form on a person's outline.
+// DS-SLAM's removal of dynamic features: when moving points of the moving-consistency check fall
+// on the segmentation's person mask, every ORB feature inside any person region (whatever its
+// pyramid level: keypoints are in level-0 pixels) is dropped before matching and pose
+// estimation. The regions are first expanded as the dynamic-filtering seed expands its masks
+// (mean filter, threshold; eq. 4-5, pipelines/dynfilter), which also removes the features that
+// form on a person's outline.
 #include <functional>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -13,9 +13,13 @@
 
 namespace vkslam::slam::dsslam {
 
-// The person regions (CV_8UC1, 255 = dynamic) of `person_mask` (CV_8UC1, nonzero = person) that
-// hold at least `min_moving_points` of `moving_points`; every region when `all_regions` (a frame
-// without a moving-consistency check: the first, or one without a fundamental matrix).
+// The dynamic part of `person_mask` (CV_8UC1, nonzero = person) as CV_8UC1, 255 = dynamic: every
+// person region when at least `min_moving_points` of `moving_points` lie on people, or when
+// `all_regions` (a frame without a moving-consistency check: the first, or one without a
+// fundamental matrix); else none. The decision is the mask's, not each region's: the mask is
+// semantic, so a walker cut in two by the table is two regions (8-connected components), and the
+// piece without moving points of its own is no less a moving person. `regions` and
+// `dynamic_regions` count the components.
 cv::Mat dynamic_person_regions(const cv::Mat& person_mask,
                                const std::vector<cv::Point2f>& moving_points, int min_moving_points,
                                bool all_regions = false, int* regions = nullptr,

@@ -1,6 +1,6 @@
-// DS-SLAM's semantic removal: dynamic person regions (components with moving points), and the
-// removal of exactly the ORB features inside the expanded mask, at every pyramid level, through
-// the GPU extractor (the expanded mask from the dynamic filter's graph).
+// DS-SLAM's semantic removal: the dynamic person mask (every region once moving points lie on
+// people), and the removal of exactly the ORB features inside the expanded mask, at every pyramid
+// level, through the GPU extractor (the expanded mask from the dynamic filter's graph).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,25 +23,39 @@ namespace {
 using slam::dsslam::dynamic_person_regions;
 using slam::dsslam::remove_features_in_mask;
 
-TEST(SemanticRemoval, OnlyRegionsWithEnoughMovingPointsAreDynamic) {
+TEST(SemanticRemoval, MovingPointsOnAnyPersonRegionMakeEveryRegionDynamic) {
   cv::Mat mask = cv::Mat::zeros(120, 160, CV_8UC1);
-  cv::rectangle(mask, cv::Rect(10, 10, 30, 60), cv::Scalar(255), cv::FILLED);   // moving
-  cv::rectangle(mask, cv::Rect(100, 20, 30, 60), cv::Scalar(255), cv::FILLED);  // still
-  cv::circle(mask, {70, 100}, 8, cv::Scalar(255), cv::FILLED);                  // one point only
-  const std::vector<cv::Point2f> moving{{20, 20}, {25, 50}, {30, 65}, {70, 100}, {80, 5}};
+  cv::rectangle(mask, cv::Rect(10, 10, 30, 60), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, cv::Rect(100, 20, 30, 60), cv::Scalar(255), cv::FILLED);
+  cv::circle(mask, {70, 100}, 8, cv::Scalar(255), cv::FILLED);
+  const cv::Mat empty = cv::Mat::zeros(mask.size(), CV_8UC1);
+  auto expect_equal = [](const cv::Mat& got, const cv::Mat& want, const char* what) {
+    cv::Mat diff;
+    cv::compare(got > 0, want > 0, diff, cv::CMP_NE);
+    EXPECT_EQ(cv::countNonZero(diff), 0) << what;
+  };
   int regions = 0, dynamic = 0;
-  const cv::Mat out = dynamic_person_regions(mask, moving, 2, false, &regions, &dynamic);
+  // One moving point in the first rectangle, one in the circle, two off the people: two on
+  // people, so all three regions go, the second rectangle with none of its own included.
+  const std::vector<cv::Point2f> two_on_people{{20, 20}, {70, 100}, {80, 5}, {60, 40}};
+  expect_equal(dynamic_person_regions(mask, two_on_people, 2, false, &regions, &dynamic), mask,
+               "two moving points on people");
   EXPECT_EQ(regions, 3);
-  EXPECT_EQ(dynamic, 1);
-  for (int y = 0; y < mask.rows; ++y) {
-    for (int x = 0; x < mask.cols; ++x) {
-      const bool expected = x >= 10 && x < 40 && y >= 10 && y < 70;
-      ASSERT_EQ(out.at<std::uint8_t>(y, x) != 0, expected) << x << "," << y;
-    }
-  }
-  const cv::Mat all = dynamic_person_regions(mask, {}, 2, true, &regions, &dynamic);
   EXPECT_EQ(dynamic, 3);
-  EXPECT_EQ(cv::countNonZero(all), cv::countNonZero(mask));
+  // Rounded positions: (39.6, 69.6) rounds to (40, 70), just outside the first rectangle.
+  const std::vector<cv::Point2f> one_on_people{{25.2f, 50.4f}, {39.6f, 69.6f}, {80, 5}};
+  expect_equal(dynamic_person_regions(mask, one_on_people, 2, false, &regions, &dynamic), empty,
+               "one moving point on people");
+  EXPECT_EQ(regions, 3);
+  EXPECT_EQ(dynamic, 0);
+  expect_equal(dynamic_person_regions(mask, one_on_people, 1, false, &regions, &dynamic), mask,
+               "one moving point on people, one needed");
+  expect_equal(dynamic_person_regions(mask, {}, 2, true, &regions, &dynamic), mask,
+               "a frame without a check");
+  EXPECT_EQ(dynamic, 3);
+  expect_equal(dynamic_person_regions(empty, two_on_people, 2, true, &regions, &dynamic), empty,
+               "no people");
+  EXPECT_EQ(regions, 0);
 }
 
 TEST(SemanticRemoval, RemovesExactlyTheKeypointsInsideTheMask) {
