@@ -34,15 +34,26 @@ bool on_depth_edge(const cv::Mat& depth_m, int x, int y, double max_step_m) {
   return false;
 }
 
+// The depth's change per pixel at (x, y): central differences where both neighbours have depth,
+// one-sided where one does.
+double depth_slope(const cv::Mat& depth_m, int x, int y) {
+  const double z = depth_m.at<float>(y, x);
+  auto derivative = [&](int dx, int dy) {
+    const int x0 = x - dx, y0 = y - dy, x1 = x + dx, y1 = y + dy;
+    const bool has0 = x0 >= 0 && y0 >= 0 && depth_m.at<float>(y0, x0) > 0;
+    const bool has1 = x1 < depth_m.cols && y1 < depth_m.rows && depth_m.at<float>(y1, x1) > 0;
+    if (has0 && has1) {
+      return 0.5 * (depth_m.at<float>(y1, x1) - depth_m.at<float>(y0, x0));
+    }
+    if (has1) {
+      return depth_m.at<float>(y1, x1) - z;
+    }
+    return has0 ? z - depth_m.at<float>(y0, x0) : 0.0;
+  };
+  return std::hypot(derivative(1, 0), derivative(0, 1));
+}
+
 }  // namespace
-
-double depth_noise_sigma_m(double z) {
-  return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-}
-
-Eigen::Vector3d back_project(const Intrinsics& k, double u, double v, double z) {
-  return {(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z};
-}
 
 FrameFeatures with_depth(const Features& features, const cv::Mat& depth_m, const Intrinsics& k,
                          double min_depth_m, double max_depth_m, double max_depth_step) {
@@ -64,6 +75,7 @@ FrameFeatures with_depth(const Features& features, const cv::Mat& depth_m, const
     }
     out.keypoints.push_back(kp);
     out.points.push_back(back_project(k, kp.pt.x, kp.pt.y, z));
+    out.depth_slopes.push_back(depth_slope(depth_m, x, y));
     rows.push_back(static_cast<int>(i));
   }
   out.descriptors.create(static_cast<int>(rows.size()), features.descriptors.cols, CV_8U);
@@ -223,7 +235,6 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
     RansacOptions ransac = options_.ransac;
     ransac.seed = options_.ransac.seed + r.index;  // repeatable, but not the same draws each frame
     const RigidMotionResult motion = estimate_rigid_motion(from, to, ransac, weights);
-    r.ransac_ms += ms_since(ransac_start);
     r.inlier_mask = motion.inlier_mask;
     r.tracked = motion.ok;
     r.failure = motion.ok ? std::string() : motion.failure;
@@ -231,6 +242,33 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
       r.inliers = motion.inliers;
       r.keyframe_from_frame = motion.T_to_from;
     }
+    if (motion.ok && options_.refine_by_reprojection) {
+      std::vector<DepthObservation> seen_here, seen_there;
+      seen_here.reserve(r.matched.size());
+      seen_there.reserve(r.matched.size());
+      auto observation = [](const FrameFeatures& f, int i) {
+        const cv::KeyPoint& kp = f.keypoints.at(static_cast<std::size_t>(i));
+        return DepthObservation{{kp.pt.x, kp.pt.y},
+                                f.points[static_cast<std::size_t>(i)].z(),
+                                kp.octave,
+                                f.depth_slopes[static_cast<std::size_t>(i)]};
+      };
+      for (const cv::DMatch& m : r.matched) {
+        seen_here.push_back(observation(frame, m.queryIdx));
+        seen_there.push_back(observation(*keyframe_, m.trainIdx));
+      }
+      PoseRefinementOptions refinement = options_.refinement;
+      refinement.min_inliers = options_.min_inliers;
+      const PoseRefinementResult refined = refine_pose_by_reprojection(
+          intrinsics_, seen_here, seen_there, motion.T_to_from, motion.inlier_mask, refinement);
+      r.refined = refined.ok;
+      if (refined.ok) {
+        r.inliers = refined.inliers;
+        r.inlier_mask = refined.inlier_mask;
+        r.keyframe_from_frame = refined.keyframe_from_frame;
+      }
+    }
+    r.ransac_ms += ms_since(ransac_start);
   }
 }
 

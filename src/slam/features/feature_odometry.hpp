@@ -2,8 +2,9 @@
 // RGB-D feature odometry, independent of how features are found: a FeatureFrontend extracts
 // binary descriptors (ORB: 32 bytes) and matches them; FeatureOdometry back-projects keypoints
 // with valid depth, matches each frame against the current keyframe, estimates
-// keyframe_from_frame by 3-point RANSAC and Umeyama on the inliers (rigid_motion.hpp), composes
-// world_from_camera, and decides when the frame becomes the next keyframe.
+// keyframe_from_frame by 3-point RANSAC and Umeyama on the inliers (rigid_motion.hpp), refines it
+// on the pixels and depths of both views (pose_refinement.hpp), composes world_from_camera, and
+// decides when the frame becomes the next keyframe.
 //
 // Keyframe rule (after frame F is tracked against keyframe K):
 //   F becomes the keyframe when its inliers drop under `keyframe_min_inliers`, or when the
@@ -25,6 +26,7 @@
 #include <vector>
 
 #include "slam/datasets/dataset.hpp"
+#include "slam/features/pose_refinement.hpp"
 #include "slam/features/rigid_motion.hpp"
 
 namespace vkslam::slam {
@@ -73,6 +75,11 @@ struct FeatureOdometryOptions {
   // The refinement weighs each pair by the inverse variance of its depth noise, by the axial
   // model of Nguyen et al. (sigma = 0.0012 + 0.0019 (z - 0.4)^2 m), where true; else Umeyama.
   bool weight_by_depth_noise = true;
+  // Then the pose is refined on the reprojection (pixels) and depths of the RANSAC inliers,
+  // which re-selects the inliers by chi-square (pose_refinement.hpp), where true; the RANSAC
+  // pose is kept when the refinement ends with fewer than `min_inliers`.
+  bool refine_by_reprojection = true;
+  PoseRefinementOptions refinement;  // min_inliers is taken from below
   RansacOptions ransac;  // min_inliers is taken from below; the seed is offset by the frame index
   std::size_t min_inliers = 20;    // fewer: the frame is lost
   std::size_t min_keypoints = 30;  // keypoints with depth a frame needs to be tracked or a keyframe
@@ -97,6 +104,7 @@ struct FrameFeatures {
   std::vector<cv::KeyPoint> keypoints;  // those with valid depth only
   cv::Mat descriptors;                  // their rows
   std::vector<Eigen::Vector3d> points;  // in the camera frame, metres
+  std::vector<double> depth_slopes;     // |gradient| of the depth at each, metres per pixel
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
 };
 
@@ -107,7 +115,8 @@ struct OdometryFrameResult {
   bool keyframe = false;             // this frame became the keyframe
   bool matched_to_keyframe = false;  // matching and RANSAC ran
   bool guided = false;               // the matches are guided ones (see guided_radius_px)
-  std::string failure;               // why, when lost
+  bool refined = false;  // the pose was refined by reprojection (refine_by_reprojection)
+  std::string failure;   // why, when lost
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d keyframe_from_frame = Eigen::Isometry3d::Identity();
   std::size_t keypoints = 0;   // extracted
@@ -121,14 +130,9 @@ struct OdometryFrameResult {
   std::vector<std::uint8_t> inlier_mask;           // per entry of `matched`
 };
 
-// The Kinect's axial depth noise at z metres (Nguyen et al. 2012), in metres.
-double depth_noise_sigma_m(double z);
-
-// The camera-frame point of pixel (u, v) at depth z (along the optical axis).
-Eigen::Vector3d back_project(const Intrinsics& k, double u, double v, double z);
-
 // Keypoints with depth: depth at the keypoint's pixel (rounded), kept in [min, max] metres and
-// off depth edges (see FeatureOdometryOptions::max_depth_step).
+// off depth edges (see FeatureOdometryOptions::max_depth_step), with the depth's slope there
+// (central differences over the neighbours that have depth; 0 where none do).
 FrameFeatures with_depth(const Features& features, const cv::Mat& depth_m, const Intrinsics& k,
                          double min_depth_m, double max_depth_m, double max_depth_step = 0);
 

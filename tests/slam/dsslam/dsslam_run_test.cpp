@@ -16,13 +16,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(DsslamRun, OracleFilteringBeatsNoFilteringOnAWalkingSequence) {
+// Two walkers barely move this odometry over a second (RANSAC and the reprojection refinement
+// reject them); four crossing a still camera's view pull the unfiltered run 15 cm off (0.147 m
+// ATE at the commit that wrote this, the oracle run 0.007 m).
+TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   const test::TempDir dir;
   synth::WorldConfig config;
   config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
   config.frames = 30;
-  config.people = 2;
-  config.motion = synth::Motion::Xyz;
+  config.people = 4;
+  config.motion = synth::Motion::Static;
   config.people_action = synth::PeopleAction::Pacing;
   config.noise = true;
   config.seed = 2;
@@ -39,8 +42,9 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringOnAWalkingSequence) {
   EXPECT_GT(oracle.frames_with_dynamic_regions, 15u);
   EXPECT_GT(oracle.median_removed, 0);
   EXPECT_EQ(none.median_removed, 0);
-  EXPECT_LT(oracle.evaluation->ate.rmse_m, none.evaluation->ate.rmse_m)
+  EXPECT_LT(oracle.evaluation->ate.rmse_m, 0.25 * none.evaluation->ate.rmse_m)
       << "oracle " << oracle.evaluation->ate.rmse_m << " none " << none.evaluation->ate.rmse_m;
+  EXPECT_LT(oracle.evaluation->ate.rmse_m, 0.02);
   for (const char* file : {"trajectory.txt", "timings.csv", "report.html"}) {
     EXPECT_TRUE(fs::is_regular_file(dir / "oracle" / file)) << file;
   }

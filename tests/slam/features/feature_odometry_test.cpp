@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <vector>
 
 #include "slam/datasets/tum_rgbd.hpp"
@@ -274,6 +275,30 @@ TEST(FeatureOdometry, KeypointsWithoutDepthAreDropped) {
   EXPECT_EQ(slam::with_depth(f, depth, k, 0.1, 6.0, 0.0).keypoints.size(), 1u);
   depth.at<float>(11, 11) = 0.0f;  // a neighbour without depth
   EXPECT_EQ(slam::with_depth(f, depth, k, 0.1, 6.0, 0.05).keypoints.size(), 0u);
+}
+
+TEST(FeatureOdometry, DepthSlopeIsTheDepthGradientAtTheKeypoint) {
+  std::mt19937 rng(std::random_device{}());
+  std::uniform_real_distribution<double> slope(-0.02, 0.02);
+  const double gx = slope(rng), gy = slope(rng);
+  SCOPED_TRACE("gradient " + std::to_string(gx) + ", " + std::to_string(gy));
+  slam::Intrinsics k{500, 500, 10, 10, 21, 21};
+  cv::Mat depth(21, 21, CV_32FC1);
+  for (int y = 0; y < 21; ++y) {
+    for (int x = 0; x < 21; ++x) {
+      depth.at<float>(y, x) = static_cast<float>(3.0 + gx * (x - 10) + gy * (y - 10));
+    }
+  }
+  slam::Features f;
+  f.keypoints = {cv::KeyPoint(10.2f, 9.8f, 7), cv::KeyPoint(5, 5, 7)};
+  f.descriptors = cv::Mat::zeros(2, 32, CV_8U);
+  depth.at<float>(5, 6) = 0.0f;  // keypoint 1's right neighbour has no depth: one-sided in x
+  const slam::FrameFeatures out = slam::with_depth(f, depth, k, 0.1, 6.0);
+  ASSERT_EQ(out.depth_slopes.size(), 2u);
+  EXPECT_NEAR(out.depth_slopes[0], std::hypot(gx, gy), 1e-5);
+  EXPECT_NEAR(out.depth_slopes[1], std::hypot(gx, gy), 1e-5);
+  depth.at<float>(5, 4) = 0.0f;  // and the left one: no slope in x
+  EXPECT_NEAR(slam::with_depth(f, depth, k, 0.1, 6.0).depth_slopes[1], std::abs(gy), 1e-5);
 }
 
 TEST(FeatureOdometry, BadInputsAreErrors) {
