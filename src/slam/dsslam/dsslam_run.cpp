@@ -200,6 +200,11 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   std::vector<cv::Mat> drawn;
   std::vector<std::string> drawn_captions;
   cv::Mat previous_gray;
+  // A frame without a moving-consistency check (the first, or one without a fundamental matrix)
+  // has no evidence of its own: it takes the last checked frame's decision. The first frame
+  // therefore removes nobody: people sitting still are good static features, and a walker's are
+  // rejected by RANSAC until the check catches them on the next frame.
+  bool people_moving = false;
   const std::size_t draw_every =
       std::max<std::size_t>(1, frames / std::max<std::uint32_t>(1, options.feature_frames));
 
@@ -251,11 +256,14 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       const auto got = Clock::now();
       row.wait_ms = ms_between(wait_start, got);
       int regions = 0, dynamic_regions = 0;
-      const cv::Mat dynamic =
-          dynamic_person_regions(person, moving_points, options.min_moving_points,
-                                 !moving.has_fundamental, &regions, &dynamic_regions);
+      const cv::Mat dynamic = dynamic_person_regions(
+          person, moving_points, options.min_moving_points,
+          !moving.has_fundamental && people_moving, &regions, &dynamic_regions);
       row.regions = static_cast<std::size_t>(regions);
       row.dynamic_regions = static_cast<std::size_t>(dynamic_regions);
+      if (moving.has_fundamental && regions > 0) {
+        people_moving = dynamic_regions > 0;
+      }
       if (dynamic_regions == 0) {
         return {};
       }

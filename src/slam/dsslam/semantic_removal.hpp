@@ -15,8 +15,8 @@ namespace vkslam::slam::dsslam {
 
 // The dynamic part of `person_mask` (CV_8UC1, nonzero = person) as CV_8UC1, 255 = dynamic: every
 // person region when at least `min_moving_points` of `moving_points` lie on people, or when
-// `all_regions` (a frame without a moving-consistency check: the first, or one without a
-// fundamental matrix); else none. The decision is the mask's, not each region's: the mask is
+// `all_regions` (for a frame without a moving-consistency check, where the caller has decided
+// from earlier frames); else none. The decision is the mask's, not each region's: the mask is
 // semantic, so a walker cut in two by the table is two regions (8-connected components), and the
 // piece without moving points of its own is no less a moving person. `regions` and
 // `dynamic_regions` count the components.
