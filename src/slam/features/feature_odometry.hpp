@@ -72,12 +72,14 @@ struct FeatureOdometryOptions {
   // Keypoints on a depth edge are not used either: any pixel of the 3x3 around the keypoint's
   // without depth or farther than this fraction of its depth from it (0: no such check).
   double max_depth_step = 0.05;
-  // The refinement weighs each pair by the inverse variance of its depth noise, by the axial
-  // model of Nguyen et al. (sigma = 0.0012 + 0.0019 (z - 0.4)^2 m), where true; else Umeyama.
+  // RANSAC's least squares on its inliers weighs each pair by the inverse variance of its depth
+  // noise, by the axial model of Nguyen et al. (sigma = 0.0012 + 0.0019 (z - 0.4)^2 m), where
+  // true; else Umeyama.
   bool weight_by_depth_noise = true;
-  // Then the pose is refined on the reprojection (pixels) and depths of the RANSAC inliers,
-  // which re-selects the inliers by chi-square (pose_refinement.hpp), where true; the RANSAC
-  // pose is kept when the refinement ends with fewer than `min_inliers`.
+  // Then, where true, the pose is refined on the pixels and depths of both views, starting from
+  // RANSAC's pose and inliers and re-selecting the inliers among all matches by chi-square
+  // (pose_refinement.hpp); RANSAC's pose is kept when the refinement ends with fewer than
+  // `min_inliers`.
   bool refine_by_reprojection = true;
   PoseRefinementOptions refinement;  // min_inliers is taken from below
   RansacOptions ransac;  // min_inliers is taken from below; the seed is offset by the frame index
