@@ -238,7 +238,16 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
   const std::vector<std::string>& methods = axes.second;
   const int width = 900, height = 420, left = 70, right = 20, top = 50, bottom = 70;
   cv::Mat chart(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const double lo = -3, hi = 1;  // log10 metres: 1 mm to 10 m
+  // log10 metres, whole decades around the data (at least one).
+  double smallest = 1.0, largest = 1e-3;
+  for (const TableEntry& e : entries) {
+    if (e.ate.rmse_m > 0) {
+      smallest = std::min(smallest, e.ate.rmse_m);
+      largest = std::max(largest, e.ate.rmse_m);
+    }
+  }
+  const double lo = std::floor(std::log10(std::min(smallest, largest)));
+  const double hi = std::max(lo + 1, std::ceil(std::log10(largest)));
   const auto y_of = [&](double metres) {
     const double l = std::clamp(std::log10(std::max(metres, 1e-6)), lo, hi);
     return static_cast<int>(height - bottom - (l - lo) / (hi - lo) * (height - top - bottom));
@@ -263,9 +272,14 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
           continue;
         }
         const int x = x0 + static_cast<int>(m * bar);
-        cv::rectangle(chart, cv::Point(x, y_of(e.ate.rmse_m)),
+        const int y = y_of(e.ate.rmse_m);
+        cv::rectangle(chart, cv::Point(x, y),
                       cv::Point(x + static_cast<int>(bar) - 2, height - bottom),
                       colors[m % colors.size()], cv::FILLED);
+        char value[16];
+        std::snprintf(value, sizeof(value), "%.4f", e.ate.rmse_m);
+        cv::putText(chart, value, {x, y - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.3,
+                    cv::Scalar(40, 40, 40));
       }
     }
     cv::putText(chart, sequences[s], {x0, height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
@@ -278,7 +292,7 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
     cv::putText(chart, methods[m], {x + 20, height - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0));
   }
-  cv::putText(chart, "ATE RMSE (log scale): synthetic fr3-like sequences", {left, 30},
+  cv::putText(chart, "ATE RMSE (m, log scale): synthetic fr3-like sequences", {left, 30},
               cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
   return chart;
 }

@@ -49,7 +49,8 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options,
 
 std::string format_tables_markdown(const std::vector<TableEntry>& entries);
 nlohmann::json tables_json(const std::vector<TableEntry>& entries);
-// ATE RMSE per sequence and method as grouped bars on a log scale.
+// ATE RMSE per sequence and method as grouped bars, each labelled with its value, on a log scale
+// of the whole decades around the data.
 cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries);
 
 }  // namespace vkslam::slam::dsslam
