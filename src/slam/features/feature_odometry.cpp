@@ -261,7 +261,6 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
       refinement.min_inliers = options_.min_inliers;
       const PoseRefinementResult refined = refine_pose_by_reprojection(
           intrinsics_, seen_here, seen_there, motion.T_to_from, motion.inlier_mask, refinement);
-      r.refined = refined.ok;
       if (refined.ok) {
         r.inliers = refined.inliers;
         r.inlier_mask = refined.inlier_mask;

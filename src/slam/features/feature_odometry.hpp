@@ -117,8 +117,7 @@ struct OdometryFrameResult {
   bool keyframe = false;             // this frame became the keyframe
   bool matched_to_keyframe = false;  // matching and RANSAC ran
   bool guided = false;               // the matches are guided ones (see guided_radius_px)
-  bool refined = false;  // the pose was refined by reprojection (refine_by_reprojection)
-  std::string failure;   // why, when lost
+  std::string failure;               // why, when lost
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d keyframe_from_frame = Eigen::Isometry3d::Identity();
   std::size_t keypoints = 0;   // extracted
