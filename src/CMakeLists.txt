@@ -14,7 +14,7 @@ function(vkslam_library name dir)
 endfunction()
 
 set(src ${CMAKE_CURRENT_SOURCE_DIR})
-vkslam_library(vkslam_util ${src}/util nlohmann_json::nlohmann_json)
+vkslam_library(vkslam_util ${src}/util nlohmann_json::nlohmann_json Eigen3::Eigen)
 vkslam_library(vkslam_vk ${src}/vk vkslam_util Vulkan::Vulkan ${CMAKE_DL_LIBS})
 # Where the shaders lie relative to the binary holding the runtime (vk/kernel.cpp): an executable
 # in bin/ or libvkslam in lib/, in an installed prefix and in the build tree alike.

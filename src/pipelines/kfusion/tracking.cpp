@@ -22,12 +22,6 @@ glm::mat4 to_glm(const Eigen::Matrix4d& m) {
   return out;
 }
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d s;
-  s << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return s;
-}
-
 void check_map(const vk::Buffer& buffer, std::uint32_t width, std::uint32_t height,
                const std::string& what) {
   const std::size_t needed = std::size_t{width} * height * kMapElementBytes;
@@ -117,31 +111,6 @@ Eigen::Matrix4d reference_view(const CameraK& k, const Eigen::Matrix4d& raycast_
   return camera_matrix(k) * raycast_pose.inverse();
 }
 
-Eigen::Matrix4d se3_exp(const Twist& twist) {
-  const Eigen::Vector3d v = twist.head<3>();
-  const Eigen::Vector3d w = twist.tail<3>();
-  const double theta2 = w.squaredNorm();
-  double a = 0, b = 0, c = 0;  // sin t / t, (1 - cos t) / t^2, (t - sin t) / t^3
-  if (theta2 < 1e-6) {
-    // Taylor series; the first term left out is below 1e-22 here, where the closed forms lose
-    // digits to cancellation.
-    a = 1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0);
-    b = 0.5 - theta2 / 24.0 * (1.0 - theta2 / 30.0);
-    c = 1.0 / 6.0 - theta2 / 120.0 * (1.0 - theta2 / 42.0);
-  } else {
-    const double theta = std::sqrt(theta2);
-    a = std::sin(theta) / theta;
-    b = (1.0 - std::cos(theta)) / theta2;
-    c = (theta - std::sin(theta)) / (theta2 * theta);
-  }
-  const Eigen::Matrix3d W = skew(w);
-  const Eigen::Matrix3d W2 = W * W;
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() + a * W + b * W2;
-  m.topRightCorner<3, 1>() = (Eigen::Matrix3d::Identity() + b * W + c * W2) * v;
-  return m;
-}
-
 Twist solve_icp(const Reduction& reduction) {
   Twist b;
   for (int i = 0; i < 6; ++i) {
@@ -164,7 +133,7 @@ bool update_pose(Eigen::Matrix4d& pose, const Reduction& reduction, double icp_t
   if (!x.allFinite()) {
     return true;  // nothing sensible to apply; check_pose rejects such sums
   }
-  pose = se3_exp(x) * pose;
+  pose = util::se3_exp(x).matrix() * pose;
   return x.norm() < icp_threshold;
 }
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "pipelines/kfusion/types.hpp"
+#include "util/se3.hpp"
 #include "vk/buffer.hpp"
 #include "vk/context.hpp"
 #include "vk/graph.hpp"
@@ -28,7 +29,7 @@
 namespace vkslam::kfusion {
 
 using Reduction = std::array<float, kReduceSize>;
-using Twist = Eigen::Matrix<double, 6, 1>;  // (translation m, rotation rad), TooN's SE3 order
+using Twist = util::Twist;  // (translation m, rotation rad), TooN's SE3 order
 
 // SLAMBench's defaults (constant_parameters.h and default_parameters.h of SLAMBench 1.x).
 struct TrackingConfig {
@@ -88,13 +89,11 @@ Eigen::Matrix4d camera_matrix(const CameraK& k);
 // K * inverse(raycast pose), the matrix track projects the moved input vertices with.
 Eigen::Matrix4d reference_view(const CameraK& k, const Eigen::Matrix4d& raycast_pose);
 
-// The SE(3) exponential of the twist (v, w): [R V v; 0 1] with Rodrigues' R and
-// V = I + (1 - cos t) / t^2 [w]x + (t - sin t) / t^3 [w]x^2, t = |w| (TooN's SE3(x)).
-Eigen::Matrix4d se3_exp(const Twist& twist);
 // SLAMBench's solve(): J^T J x = J^T e by SVD, singular values under 1e-6 of the largest taken
 // as zero (TooN's backsub(b, 1e6)).
 Twist solve_icp(const Reduction& reduction);
-// updatePoseKernel: pose = exp(x) * pose; true when |x| < icp_threshold (converged).
+// updatePoseKernel: pose = exp(x) * pose (util::se3_exp); true when |x| < icp_threshold
+// (converged).
 bool update_pose(Eigen::Matrix4d& pose, const Reduction& reduction, double icp_threshold);
 // checkPoseKernel: rejects the frame when the RMS residual sqrt(error / inliers) exceeds
 // max_residual_m or inliers / (width * height) is under track_threshold (width, height: the

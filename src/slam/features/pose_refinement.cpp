@@ -5,34 +5,13 @@
 #include <string>
 
 #include "util/error.hpp"
+#include "util/se3.hpp"
 
 namespace vkslam::slam {
 namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-// exp of the se(3) twist (rho, phi): the rotation by Rodrigues, the translation through the
-// left Jacobian, so that small steps compose exactly as the linearisation assumes.
-Eigen::Isometry3d exp_se3(const Vector6d& xi) {
-  const Eigen::Vector3d rho = xi.head<3>(), phi = xi.tail<3>();
-  const double angle = phi.norm();
-  Eigen::Matrix3d V = Eigen::Matrix3d::Identity();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (angle > 1e-12) {
-    const Eigen::Matrix3d K = skew(phi / angle);
-    T.linear() = Eigen::AngleAxisd(angle, phi / angle).toRotationMatrix();
-    V += (1 - std::cos(angle)) / angle * K + (angle - std::sin(angle)) / angle * K * K;
-  }
-  T.translation() = V * rho;
-  return T;
-}
 
 // One pair's whitened residual (pixel u, v; depth) of the keyframe point moved into the frame
 // by frame_from_keyframe, and its Jacobian in the left perturbation of that transform.
@@ -92,8 +71,8 @@ PoseRefinementResult refine_pose_by_reprojection(const Intrinsics& k,
     dproj.row(0) /= pixel_sigma[i];
     dproj.row(1) /= pixel_sigma[i];
     dproj.row(2) /= depth_sigma[i];
-    r.J.leftCols<3>() = dproj;              // dX/drho = I
-    r.J.rightCols<3>() = -dproj * skew(X);  // dX/dphi = -[X]x
+    r.J.leftCols<3>() = dproj;                    // dX/drho = I
+    r.J.rightCols<3>() = -dproj * util::skew(X);  // dX/dphi = -[X]x
     return r;
   };
 
@@ -136,7 +115,7 @@ PoseRefinementResult refine_pose_by_reprojection(const Intrinsics& k,
       if (!step.allFinite()) {
         return out;
       }
-      T = exp_se3(step) * T;
+      T = util::se3_exp(step) * T;
       if (step.norm() < 1e-10) {
         break;
       }

@@ -7,7 +7,6 @@
 #include <limits>
 #include <map>
 #include <random>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "pipelines/kfusion/tracking.hpp"
 #include "pipelines/kfusion/tracking_reference.hpp"
@@ -334,50 +333,6 @@ TEST(KfusionTracking, ReduceMatchesADoubleSum) {
   }
 }
 
-Eigen::Matrix4d twist_matrix(const Twist& x) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
-  m.topLeftCorner<3, 3>() << 0, -x(5), x(4), x(5), 0, -x(3), -x(4), x(3), 0;
-  m.topRightCorner<3, 1>() = x.head<3>();
-  return m;
-}
-
-TEST(KfusionTracking, Se3ExpMatchesTheClosedFormAndTheMatrixExponential) {
-  // Rotation by theta about z with translation v: R = Rz(theta), t = V v with
-  // V = [s/t -(1-c)/t 0; (1-c)/t s/t 0; 0 0 1].
-  const double theta = 0.7;
-  Twist x;
-  x << 0.3, -0.2, 0.5, 0, 0, theta;
-  const Eigen::Matrix4d m = kfusion::se3_exp(x);
-  Eigen::Matrix3d V;
-  V << std::sin(theta) / theta, -(1 - std::cos(theta)) / theta, 0, (1 - std::cos(theta)) / theta,
-      std::sin(theta) / theta, 0, 0, 0, 1;
-  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  EXPECT_LT((m.topLeftCorner<3, 3>() - Rz).norm(), 1e-14);
-  EXPECT_LT((m.topRightCorner<3, 1>() - V * x.head<3>()).norm(), 1e-14);
-  EXPECT_EQ(m.row(3), Eigen::RowVector4d(0, 0, 0, 1));
-
-  // A pure translation.
-  Twist t;
-  t << 1, 2, 3, 0, 0, 0;
-  EXPECT_LT((kfusion::se3_exp(t).topRightCorner<3, 1>() - Eigen::Vector3d(1, 2, 3)).norm(), 1e-15);
-  EXPECT_LT((kfusion::se3_exp(t).topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity()).norm(),
-            1e-15);
-
-  // Against Eigen's matrix exponential (Pade) of the twist matrix, across the switch from the
-  // Taylor series to the closed forms at |w| = 1e-3 and up to |w| near pi. Both are accurate to
-  // a few ulp of the entries (at most about 3).
-  std::mt19937 rng(std::random_device{}());
-  for (double angle : {0.0, 1e-9, 1e-5, 0.999e-3, 1.001e-3, 0.05, 1.0, 3.0}) {
-    for (int trial = 0; trial < 4; ++trial) {
-      Twist y;
-      y.head<3>() = 2.0 * random_unit(rng);
-      y.tail<3>() = angle * random_unit(rng);
-      const Eigen::Matrix4d want = twist_matrix(y).exp();
-      EXPECT_LT((kfusion::se3_exp(y) - want).cwiseAbs().maxCoeff(), 1e-13) << "|w| = " << angle;
-    }
-  }
-}
-
 // The 32 sums of rows J_i with residuals e_i = J_i x, computed in double and rounded to float.
 Reduction reduction_of(const std::vector<Twist>& jacobians, const Twist& x) {
   std::array<double, kfusion::kReduceSize> s{};
@@ -415,7 +370,7 @@ TEST(KfusionTracking, UpdatePoseSolvesTheNormalEquationsAndAppliesExpOnTheLeft) 
   const Eigen::Matrix4d start = random_pose(rng, 1.0, 1.0);
   Eigen::Matrix4d pose = start;
   EXPECT_FALSE(kfusion::update_pose(pose, reduction_of(jacobians, x), 1e-5));
-  EXPECT_LT((pose - kfusion::se3_exp(solved) * start).norm(), 1e-12);
+  EXPECT_LT((pose - util::se3_exp(solved).matrix() * start).norm(), 1e-12);
 
   // Converged when the step is below icp_threshold.
   Twist tiny = x * (1e-6 / x.norm());
@@ -552,7 +507,7 @@ IcpScene corner_scene(std::mt19937& rng, double motion_scale) {
   Twist motion;
   motion.head<3>() = motion_scale * (0.03 + 0.01 * std::abs(u(rng))) * random_unit(rng);
   motion.tail<3>() = motion_scale * (2.0 + std::abs(u(rng))) * kPi / 180.0 * random_unit(rng);
-  s.true_pose = s.raycast_pose * kfusion::se3_exp(motion);
+  s.true_pose = s.raycast_pose * util::se3_exp(motion).matrix();
   return s;
 }
 
