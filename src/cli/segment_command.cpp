@@ -33,6 +33,8 @@ int run(SegmentOptions& o) {
     throw Error("--out is required (unless --bench)");
   }
   const auto images = slam::list_images(o.input);
+  // Read before the network is built, so that an unreadable input fails at once.
+  const cv::Mat first_image = slam::read_image(images.front(), cv::IMREAD_COLOR);
   const slam::SegmentationModel model = slam::load_segmentation_model(o.model);
   const cnn::Precision precision =
       o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
@@ -49,7 +51,7 @@ int run(SegmentOptions& o) {
   }
 
   if (o.bench > 0) {
-    const cv::Mat image = slam::read_image(images.front(), cv::IMREAD_COLOR);
+    const cv::Mat& image = first_image;
     segmenter.segment(image);  // warm-up
     std::vector<double> wall_ms, gpu_ms;
     for (std::uint32_t i = 0; i < o.bench; ++i) {

@@ -162,8 +162,7 @@ struct FastSlamBlocks::Resources {
 
 FastSlamBlocks::FastSlamBlocks(vk::Context& context, std::uint32_t particles,
                                std::uint32_t landmark_capacity, std::uint32_t max_observations)
-    : context_(&context),
-      particles_(particles),
+    : particles_(particles),
       landmark_capacity_(landmark_capacity),
       max_observations_(max_observations) {
   if (particles == 0 || particles > kMaxParticles) {

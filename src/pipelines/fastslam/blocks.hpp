@@ -75,7 +75,6 @@ class FastSlamBlocks {
 
  private:
   struct Resources;
-  vk::Context* context_;
   std::uint32_t particles_;
   std::uint32_t landmark_capacity_;
   std::uint32_t max_observations_;
