@@ -52,6 +52,10 @@ int run(DsslamOptions& o) {
                         {"segment", s.median_segment_ms},
                         {"overlap", s.median_overlap_ms},
                         {"frame", s.median_frame_ms}}}};
+  if (s.has_person_masks) {
+    j["frames_resting_on_people"] = s.frames_resting_on_people;
+    j["mean_share_of_inliers_on_people"] = s.mean_share_of_inliers_on_people;
+  }
   if (s.evaluation) {
     j["ate"] = stats(s.evaluation->ate);
     j["rpe"] = stats(s.evaluation->rpe);

@@ -50,7 +50,12 @@ const Registration registration{{
       app.add_option("--frames", o->tables.frames, "Frames per sequence")
           ->check(CLI::Range(10u, 100000u))
           ->capture_default_str();
-      app.add_option("--seed", o->tables.seed, "Seed of the synthetic world")
+      app.add_option("--seed", o->tables.seed, "Seed of the (first) synthetic world")
+          ->capture_default_str();
+      app.add_option("--seeds", o->tables.seeds,
+                     "Worlds to run (seeds --seed, --seed + 1, ...); the tables give the median "
+                     "over them and each world's ATE")
+          ->check(CLI::Range(1u, 100u))
           ->capture_default_str();
       app.add_option("--model", o->tables.model, "The person network for fp32 and int8")
           ->capture_default_str();

@@ -4,7 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -42,6 +45,46 @@ TEST(DsslamCli, WritesItsOutputsAndJson) {
   for (const char* file : {"trajectory.txt", "timings.csv", "report.html"}) {
     EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
   }
+}
+
+TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
+  const TempDir dir;
+  const fs::path out = dir / "tables";
+  const CommandResult r =
+      run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "64",
+                  "--height", "48", "--sequences", "walking_static", "--methods", "none,oracle",
+                  "--seed", "3", "--seeds", "2", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
+  const nlohmann::json entries = nlohmann::json::parse(r.out);
+  ASSERT_EQ(entries.size(), 4u) << r.out;
+  std::vector<double> none_rmse;
+  for (const nlohmann::json& e : entries) {
+    const int seed = e.at("seed").get<int>();
+    EXPECT_TRUE(seed == 3 || seed == 4) << e;
+    const std::string world = "walking_static_seed" + std::to_string(seed);
+    // Each entry's ATE is its own run's, as `vkslam eval` finds it against its world's truth.
+    const CommandResult eval = run_vkslam(
+        {"eval", "--gt", (out / "sequences" / world / "groundtruth.txt").string(), "--est",
+         (out / "runs" / world / e.at("method").get<std::string>() / "trajectory.txt").string(),
+         "--json"});
+    ASSERT_EQ(eval.exit_code, 0) << eval.err;
+    EXPECT_NEAR(nlohmann::json::parse(eval.out).at("ate").at("rmse").get<double>(),
+                e.at("ate").at("rmse").get<double>(), 1e-12)
+        << e;
+    if (e.at("method") == "none") {
+      none_rmse.push_back(e.at("ate").at("rmse").get<double>());
+    }
+  }
+  ASSERT_EQ(none_rmse.size(), 2u);
+  // The median of two worlds is their mean.
+  char cell[64];
+  std::snprintf(cell, sizeof(cell), "| walking_static | %.4f |", (none_rmse[0] + none_rmse[1]) / 2);
+  std::ifstream md(out / "tables.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(text, HasSubstr(cell));
+  EXPECT_THAT(text, HasSubstr("## ATE RMSE per world"));
+  EXPECT_TRUE(fs::is_regular_file(out / "ate_rmse.png"));
 }
 
 TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <future>
 #include <map>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
+#include <string>
 
 #include "pipelines/kfusion/volume_file.hpp"
 #include "pipelines/kfusion/volume_renderer.hpp"
@@ -91,6 +94,7 @@ struct FrameRow {
          overlap_ms = 0, expansion_gpu_ms = 0;
   std::size_t corners = 0, tracked_points = 0, moving_points = 0, regions = 0, dynamic_regions = 0,
               keypoints = 0, removed = 0, with_depth = 0, inliers = 0;
+  std::optional<std::size_t> inliers_on_people;  // ground truth, where the dataset has masks
   bool tracked = false, keyframe = false;
 };
 
@@ -115,6 +119,20 @@ cv::Mat render_from_start(vk::Context& context, const fs::path& run_dir, const I
 }
 
 }  // namespace
+
+std::size_t inliers_on_mask(const OdometryFrameResult& r, const cv::Mat& person_mask) {
+  std::size_t on = 0;
+  for (std::size_t m = 0; m < r.matched.size() && m < r.inlier_mask.size(); ++m) {
+    if (!r.inlier_mask[m] || !r.frame) {
+      continue;
+    }
+    const cv::Point2f p = r.frame->keypoints[static_cast<std::size_t>(r.matched[m].queryIdx)].pt;
+    const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, person_mask.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, person_mask.rows - 1);
+    on += person_mask.at<std::uint8_t>(y, x) != 0;
+  }
+  return on;
+}
 
 cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint>& kept,
                               const std::vector<cv::KeyPoint>& removed,
@@ -289,6 +307,10 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     row.inliers = r.inliers;
     row.tracked = r.tracked;
     row.keyframe = r.keyframe;
+    if (!frame.mask.empty()) {
+      row.inliers_on_people = r.tracked ? inliers_on_mask(r, frame.mask) : 0;
+      summary.has_person_masks = true;
+    }
     if (segmented) {
       row.segment_start_ms = ms_between(frame_start, segmented->start);
       row.segment_end_ms = ms_between(frame_start, segmented->end);
@@ -331,7 +353,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   csv << "frame,timestamp,moving_check_ms,extract_ms,wait_ms,removal_ms,match_ms,ransac_ms,"
          "track_ms,segment_start_ms,segment_end_ms,segment_ms,segment_gpu_ms,overlap_ms,"
          "expansion_gpu_ms,frame_ms,corners,tracked_points,moving_points,regions,dynamic_regions,"
-         "keypoints,removed,with_depth,inliers,tracked,keyframe\n";
+         "keypoints,removed,with_depth,inliers,inliers_on_people,tracked,keyframe\n";
   std::map<std::string, std::vector<double>> series;
   for (const FrameRow& w : rows) {
     csv << w.frame << "," << timestamp_name(w.timestamp) << "," << number(w.moving_check_ms) << ","
@@ -342,7 +364,14 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
         << "," << number(w.expansion_gpu_ms) << "," << number(w.frame_ms) << "," << w.corners << ","
         << w.tracked_points << "," << w.moving_points << "," << w.regions << ","
         << w.dynamic_regions << "," << w.keypoints << "," << w.removed << "," << w.with_depth << ","
-        << w.inliers << "," << w.tracked << "," << w.keyframe << "\n";
+        << w.inliers << ","
+        << (w.inliers_on_people ? std::to_string(*w.inliers_on_people) : std::string()) << ","
+        << w.tracked << "," << w.keyframe << "\n";
+    if (w.inliers_on_people && w.inliers > 0) {
+      const double share = static_cast<double>(*w.inliers_on_people) / w.inliers;
+      series["share_on_people"].push_back(share);
+      summary.frames_resting_on_people += share > 0.25;
+    }
     series["moving"].push_back(w.moving_check_ms);
     series["extract"].push_back(w.extract_ms);
     series["wait"].push_back(w.wait_ms);
@@ -375,6 +404,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   summary.median_removed = med("removed");
   summary.median_moving_points = med("moving_points");
   summary.median_inliers = med("inliers");
+  for (const double share : series["share_on_people"]) {
+    summary.mean_share_of_inliers_on_people += share / series["share_on_people"].size();
+  }
   util::write_text_atomic(out.path() / "timings.csv", csv.str());
   write_tum_trajectory(out.path() / "trajectory.txt", estimate);
   if (truth.size() >= 3) {
@@ -425,8 +457,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       "%u frames, segmentation %s (precision %s); tracked %u, lost %u, %u keyframes; %.1f s wall. "
       "Dynamic person regions in %u frames. Median per frame: %.0f keypoints, %.0f removed, %.0f "
       "inliers, %.0f moving points of the moving-consistency check (epipolar distance over %.2f "
-      "px). Person regions with at least %d moving points are removed, expanded by a %dx%d mean "
-      "filter over %.2f.",
+      "px). With at least %d moving points on the person mask, every person region is removed, "
+      "expanded by a %dx%d mean filter over %.2f.",
       summary.frames, summary.segmentation.c_str(), summary.precision.c_str(), summary.tracked,
       summary.lost, summary.keyframes, summary.wall_s, summary.frames_with_dynamic_regions,
       summary.median_keypoints, summary.median_removed, summary.median_inliers,
@@ -434,6 +466,15 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       options.expansion.kernel_w, options.expansion.kernel_h,
       static_cast<double>(options.expansion.beta));
   report.paragraph(line);
+  if (summary.has_person_masks) {
+    std::snprintf(line, sizeof(line),
+                  "Against the dataset's person masks (ground truth): %.1f%% of a frame's inliers "
+                  "lie on people on average, and %u frames have more than a quarter of them "
+                  "there (their pose rests on people).",
+                  100.0 * summary.mean_share_of_inliers_on_people,
+                  summary.frames_resting_on_people);
+    report.paragraph(line);
+  }
   report.section("Time per frame (median, ms)");
   report.table(
       {"stage", "thread", "where", "median ms"},

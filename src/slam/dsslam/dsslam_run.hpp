@@ -55,6 +55,11 @@ struct DsslamRunSummary {
   double median_keypoints = 0, median_removed = 0, median_inliers = 0;
   double median_moving_points = 0;
   std::uint32_t frames_with_dynamic_regions = 0;
+  // Where the dataset has person masks (ground truth, whatever the segmentation): the frames
+  // whose pose rests on people, that is with more than a quarter of the inliers on a person.
+  bool has_person_masks = false;
+  std::uint32_t frames_resting_on_people = 0;
+  double mean_share_of_inliers_on_people = 0;
   double median_moving_check_ms = 0, median_extract_ms = 0, median_wait_ms = 0;
   double median_removal_ms = 0, median_match_ms = 0, median_track_ms = 0;
   double median_segment_ms = 0, median_overlap_ms = 0, median_frame_ms = 0;
@@ -68,6 +73,9 @@ struct DsslamRunSummary {
 // Tracking runs on `context` (else a context of its own); a network always on a second one.
 DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& options,
                             const std::filesystem::path& out_dir, vk::Context* context = nullptr);
+
+// How many of the pose's inliers have their keypoint in the frame on `person_mask` (non-zero).
+std::size_t inliers_on_mask(const OdometryFrameResult& r, const cv::Mat& person_mask);
 
 // The frame with the kept features in green and the removed ones in red, the removal mask's
 // outline in yellow.

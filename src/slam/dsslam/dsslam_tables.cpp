@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -13,6 +14,7 @@
 #include "slam/viz/viz.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
+#include "util/stats.hpp"
 #include "vk/context.hpp"
 
 namespace vkslam::slam::dsslam {
@@ -100,50 +102,59 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   const auto methods =
       chosen(table_methods(), options.methods, "--methods", [](const std::string& m) { return m; });
   util::StagedDirectory out(out_dir);
+  const auto sequence_dir = [&](const TableSequence& s, std::uint32_t seed) {
+    return options.seeds > 1 ? s.name + "_seed" + std::to_string(seed) : s.name;
+  };
   std::vector<TableEntry> entries;
   {
     vk::Context context;
-    for (const TableSequence& s : sequences) {
-      synth::WorldConfig world;
-      world.camera.width = options.width;
-      world.camera.height = options.height;
-      world.camera.fx = 481.2 * options.width / 640.0;
-      world.camera.fy = 480.0 * options.height / 480.0;
-      world.camera.cx = (options.width - 1) / 2.0;
-      world.camera.cy = (options.height - 1) / 2.0;
-      world.frames = options.frames;
-      world.seed = options.seed;
-      world.people = 2;
-      world.motion = s.motion;
-      world.people_action = s.action;
-      world.noise = true;
-      if (!options.quiet) {
-        std::fprintf(stderr, "dsslam-tables: rendering %s\n", s.name.c_str());
+    for (std::uint32_t seed = options.seed; seed < options.seed + options.seeds; ++seed) {
+      for (const TableSequence& s : sequences) {
+        synth::WorldConfig world;
+        world.camera.width = options.width;
+        world.camera.height = options.height;
+        world.camera.fx = 481.2 * options.width / 640.0;
+        world.camera.fy = 480.0 * options.height / 480.0;
+        world.camera.cx = (options.width - 1) / 2.0;
+        world.camera.cy = (options.height - 1) / 2.0;
+        world.frames = options.frames;
+        world.seed = seed;
+        world.people = 2;
+        world.motion = s.motion;
+        world.people_action = s.action;
+        world.noise = true;
+        if (!options.quiet) {
+          std::fprintf(stderr, "dsslam-tables: rendering %s\n", sequence_dir(s, seed).c_str());
+        }
+        write_synthetic_sequence(context, world, out.path() / "sequences" / sequence_dir(s, seed),
+                                 options.quiet);
       }
-      write_synthetic_sequence(context, world, out.path() / "sequences" / s.name, options.quiet);
     }
   }
-  for (const TableSequence& s : sequences) {
-    const auto dataset = open_dataset(out.path() / "sequences" / s.name);
-    for (const std::string& m : methods) {
-      DsslamRunOptions run = options.run;
-      run.quiet = options.quiet;
-      run.dense = false;
-      if (m == "none" || m == "oracle") {
-        run.segmentation = m;
-      } else {
-        run.segmentation = options.model;
-        run.precision = m == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+  for (std::uint32_t seed = options.seed; seed < options.seed + options.seeds; ++seed) {
+    for (const TableSequence& s : sequences) {
+      const std::string name = sequence_dir(s, seed);
+      const auto dataset = open_dataset(out.path() / "sequences" / name);
+      for (const std::string& m : methods) {
+        DsslamRunOptions run = options.run;
+        run.quiet = options.quiet;
+        run.dense = false;
+        if (m == "none" || m == "oracle") {
+          run.segmentation = m;
+        } else {
+          run.segmentation = options.model;
+          run.precision = m == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+        }
+        if (!options.quiet) {
+          std::fprintf(stderr, "dsslam-tables: %s, %s\n", name.c_str(), m.c_str());
+        }
+        const DsslamRunSummary r = run_dsslam(*dataset, run, out.path() / "runs" / name / m);
+        if (!r.evaluation) {
+          throw Error(name + ": the synthetic sequence has no ground truth");
+        }
+        entries.push_back({s.name, m, seed, r.evaluation->ate, r.evaluation->rpe, r.frames,
+                           r.tracked, r.lost, r.wall_s});
       }
-      if (!options.quiet) {
-        std::fprintf(stderr, "dsslam-tables: %s, %s\n", s.name.c_str(), m.c_str());
-      }
-      const DsslamRunSummary r = run_dsslam(*dataset, run, out.path() / "runs" / s.name / m);
-      if (!r.evaluation) {
-        throw Error(s.name + ": the synthetic sequence has no ground truth");
-      }
-      entries.push_back(
-          {s.name, m, r.evaluation->ate, r.evaluation->rpe, r.frames, r.tracked, r.lost, r.wall_s});
     }
   }
   util::write_text_atomic(out.path() / "tables.md", format_tables_markdown(entries));
@@ -153,7 +164,67 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   return entries;
 }
 
-std::string format_tables_markdown(const std::vector<TableEntry>& entries) {
+std::vector<TableEntry> median_over_worlds(const std::vector<TableEntry>& entries) {
+  const auto axes = sequences_and_methods(entries);
+  std::vector<TableEntry> out;
+  for (const std::string& sequence : axes.first) {
+    for (const std::string& method : axes.second) {
+      std::vector<const TableEntry*> worlds;
+      for (const TableEntry& e : entries) {
+        if (e.sequence == sequence && e.method == method) {
+          worlds.push_back(&e);
+        }
+      }
+      if (worlds.size() == 1) {
+        out.push_back(*worlds.front());
+      }
+      if (worlds.size() < 2) {
+        continue;
+      }
+      const auto median_of = [&](const auto& field) {
+        std::vector<double> values;
+        for (const TableEntry* e : worlds) {
+          values.push_back(static_cast<double>(field(*e)));
+        }
+        return util::median(values);
+      };
+      const auto statistics = [&](const auto& which) {
+        ErrorStatistics x;
+        x.rmse_m = median_of([&](const TableEntry& e) { return which(e).rmse_m; });
+        x.mean_m = median_of([&](const TableEntry& e) { return which(e).mean_m; });
+        x.median_m = median_of([&](const TableEntry& e) { return which(e).median_m; });
+        x.std_m = median_of([&](const TableEntry& e) { return which(e).std_m; });
+        x.max_m = median_of([&](const TableEntry& e) { return which(e).max_m; });
+        x.count = static_cast<std::size_t>(
+            median_of([&](const TableEntry& e) { return which(e).count; }));
+        return x;
+      };
+      TableEntry m;
+      m.sequence = sequence;
+      m.method = method;
+      m.seed = 0;
+      m.ate = statistics([](const TableEntry& e) -> const ErrorStatistics& { return e.ate; });
+      m.rpe = statistics([](const TableEntry& e) -> const ErrorStatistics& { return e.rpe; });
+      m.frames =
+          static_cast<std::uint32_t>(median_of([](const TableEntry& e) { return e.frames; }));
+      m.tracked =
+          static_cast<std::uint32_t>(median_of([](const TableEntry& e) { return e.tracked; }));
+      m.lost = static_cast<std::uint32_t>(median_of([](const TableEntry& e) { return e.lost; }));
+      m.wall_s = median_of([](const TableEntry& e) { return e.wall_s; });
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
+  const std::vector<TableEntry> entries = median_over_worlds(all_worlds);
+  std::vector<std::uint32_t> seeds;
+  for (const TableEntry& e : all_worlds) {
+    if (std::find(seeds.begin(), seeds.end(), e.seed) == seeds.end()) {
+      seeds.push_back(e.seed);
+    }
+  }
   const auto axes = sequences_and_methods(entries);
   const std::vector<std::string>& sequences = axes.first;
   const std::vector<std::string>& methods = axes.second;
@@ -199,6 +270,13 @@ std::string format_tables_markdown(const std::vector<TableEntry>& entries) {
     md << "\n";
   };
   md << "# DS-SLAM on the synthetic world (the seed's Tables 4 and 5)\n\n";
+  if (seeds.size() > 1) {
+    md << "Each statistic is the median over " << seeds.size() << " worlds (seeds";
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+      md << (k ? ", " : " ") << seeds[k];
+    }
+    md << "); the ATE RMSE of each world follows the tables.\n\n";
+  }
   table("Table 4: absolute trajectory error (ATE)", true);
   table("Table 5: translational relative pose error (RPE, frame to frame)", false);
   md << "## Ratios\n\n| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |\n"
@@ -214,6 +292,37 @@ std::string format_tables_markdown(const std::vector<TableEntry>& entries) {
     md << "| " << s << " | " << ratio(none, oracle) << " | " << ratio(none, fp32) << " | "
        << ratio(int8, fp32) << " |\n";
   }
+  if (seeds.size() > 1) {
+    md << "\n## ATE RMSE per world\n\nMetres.\n\n| Sequence | seed |";
+    for (const std::string& m : methods) {
+      md << " " << m << " |";
+    }
+    md << " none / oracle | none / fp32 |\n|---|---:|";
+    for (std::size_t k = 0; k < methods.size(); ++k) {
+      md << "---:|";
+    }
+    md << "---:|---:|\n";
+    for (const std::string& s : sequences) {
+      for (const std::uint32_t seed : seeds) {
+        const auto rmse = [&](const std::string& m) -> std::optional<double> {
+          for (const TableEntry& e : all_worlds) {
+            if (e.sequence == s && e.method == m && e.seed == seed) {
+              return e.ate.rmse_m;
+            }
+          }
+          return std::nullopt;
+        };
+        md << "| " << s << " | " << seed << " |";
+        for (const std::string& m : methods) {
+          md << " " << (rmse(m) ? number(*rmse(m)) : "-") << " |";
+        }
+        const auto ratio = [&](const std::string& a, const std::string& b) {
+          return rmse(a) && rmse(b) && *rmse(b) > 0 ? number(*rmse(a) / *rmse(b)) : "-";
+        };
+        md << " " << ratio("none", "oracle") << " | " << ratio("none", "fp32") << " |\n";
+      }
+    }
+  }
   return md.str();
 }
 
@@ -222,6 +331,7 @@ nlohmann::json tables_json(const std::vector<TableEntry>& entries) {
   for (const TableEntry& e : entries) {
     list.push_back({{"sequence", e.sequence},
                     {"method", e.method},
+                    {"seed", e.seed},
                     {"ate", stats_json(e.ate)},
                     {"rpe", stats_json(e.rpe)},
                     {"frames", e.frames},
@@ -232,7 +342,8 @@ nlohmann::json tables_json(const std::vector<TableEntry>& entries) {
   return list;
 }
 
-cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
+cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
+  const std::vector<TableEntry> entries = median_over_worlds(all_worlds);
   const auto axes = sequences_and_methods(entries);
   const std::vector<std::string>& sequences = axes.first;
   const std::vector<std::string>& methods = axes.second;
@@ -240,7 +351,7 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
   cv::Mat chart(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   // log10 metres, whole decades around the data (at least one).
   double smallest = 1.0, largest = 1e-3;
-  for (const TableEntry& e : entries) {
+  for (const TableEntry& e : all_worlds) {
     if (e.ate.rmse_m > 0) {
       smallest = std::min(smallest, e.ate.rmse_m);
       largest = std::max(largest, e.ate.rmse_m);
@@ -280,6 +391,18 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
         std::snprintf(value, sizeof(value), "%.4f", e.ate.rmse_m);
         cv::putText(chart, value, {x, y - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.3,
                     cv::Scalar(40, 40, 40));
+        if (e.seed == 0) {  // a median over worlds: their range
+          double low = e.ate.rmse_m, high = e.ate.rmse_m;
+          for (const TableEntry& w : all_worlds) {
+            if (w.sequence == e.sequence && w.method == e.method) {
+              low = std::min(low, w.ate.rmse_m);
+              high = std::max(high, w.ate.rmse_m);
+            }
+          }
+          const int xc = x + static_cast<int>(bar) / 2 - 1;
+          cv::line(chart, {xc, y_of(low)}, {xc, y_of(high)}, cv::Scalar(0, 0, 0), 1);
+          cv::line(chart, {xc - 3, y_of(high)}, {xc + 3, y_of(high)}, cv::Scalar(0, 0, 0), 1);
+        }
       }
     }
     cv::putText(chart, sequences[s], {x0, height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
@@ -292,8 +415,11 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries) {
     cv::putText(chart, methods[m], {x + 20, height - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0));
   }
-  cv::putText(chart, "ATE RMSE (m, log scale): synthetic fr3-like sequences", {left, 30},
-              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
+  const bool over_worlds = entries.size() < all_worlds.size();
+  cv::putText(chart,
+              over_worlds ? "ATE RMSE (m, log scale): median over the worlds, line: their range"
+                          : "ATE RMSE (m, log scale): synthetic fr3-like sequences",
+              {left, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
   return chart;
 }
 

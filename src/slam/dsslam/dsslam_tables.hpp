@@ -3,7 +3,9 @@
 // sequences mirroring TUM fr3 walking_xyz, walking_static, walking_rpy, walking_halfsphere and
 // sitting_static (the same camera motions, two people pacing close to the camera or sitting,
 // Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering from the world's
-// ground-truth person masks (oracle), and from the person network in fp32 and int8.
+// ground-truth person masks (oracle), and from the person network in fp32 and int8. With more
+// than one world (seed), every statistic in Tables 4 and 5 is the median over the worlds, and a
+// table per world follows: one world's people can drag the unfiltered pose or not.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -26,7 +28,8 @@ const std::vector<std::string>& table_methods();  // none, oracle, fp32, int8
 
 struct TablesOptions {
   std::uint32_t width = 320, height = 240, frames = 300;
-  std::uint32_t seed = 1;
+  std::uint32_t seed = 1;   // the first world's
+  std::uint32_t seeds = 3;  // worlds seed, seed + 1, ...
   std::string model = "builtin:person";
   std::vector<std::string> sequences;  // empty: all five
   std::vector<std::string> methods;    // empty: all four
@@ -36,21 +39,28 @@ struct TablesOptions {
 
 struct TableEntry {
   std::string sequence, method;
+  std::uint32_t seed = 1;  // of the world; 0 in a median over worlds
   ErrorStatistics ate, rpe;
   std::uint32_t frames = 0, tracked = 0, lost = 0;
   double wall_s = 0;
 };
 
 // Renders the sequences into out/sequences/, runs every method into out/runs/<sequence>/<method>/
-// and writes tables.md, tables.json and ate_rmse.png, into a folder swapped in when complete.
-// Throws vkslam::Error for an unknown sequence or method.
+// (<sequence>_seed<k> with more than one world) and writes tables.md, tables.json and
+// ate_rmse.png, into a folder swapped in when complete. Throws vkslam::Error for an unknown
+// sequence or method.
 std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options,
                                           const std::filesystem::path& out_dir);
+
+// One entry per sequence and method whose statistics (and frame counts) are the medians over the
+// entries' worlds, seed 0; the entries themselves where they hold one world.
+std::vector<TableEntry> median_over_worlds(const std::vector<TableEntry>& entries);
 
 std::string format_tables_markdown(const std::vector<TableEntry>& entries);
 nlohmann::json tables_json(const std::vector<TableEntry>& entries);
 // ATE RMSE per sequence and method as grouped bars, each labelled with its value, on a log scale
-// of the whole decades around the data.
+// of the whole decades around the data; over several worlds the bar is the median and a black
+// line spans the smallest to the largest.
 cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries);
 
 }  // namespace vkslam::slam::dsslam

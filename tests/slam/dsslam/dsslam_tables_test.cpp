@@ -1,8 +1,12 @@
-// The DS-SLAM table's bar chart: bar heights on the log scale of the decades around the data.
+// The DS-SLAM table's bar chart (bar heights on the log scale of the decades around the data)
+// and its medians over several worlds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "slam/dsslam/dsslam_tables.hpp"
 
@@ -45,6 +49,74 @@ TEST(DsslamTables, BarHeightsFollowTheLogOfTheirValuesOnTheDataDecades) {
     const double expected = (std::log10(value) - lo) / (hi - lo) * plot_height;
     EXPECT_NEAR(rows_of(chart, x, color), expected, 2.0) << "value " << value;
   }
+}
+
+std::string four_decimals(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.4f", v);
+  return text;
+}
+
+TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> metres(0.001, 0.5);
+  // Three worlds (seeds 4, 5, 6) of one sequence and two methods, in an order that is not sorted.
+  std::vector<slam::dsslam::TableEntry> entries;
+  std::vector<double> none_rmse, none_std, oracle_rmse, none_rpe_median;
+  for (const std::uint32_t world : {5u, 4u, 6u}) {
+    for (const char* method : {"none", "oracle"}) {
+      slam::dsslam::TableEntry e;
+      e.sequence = "walking_xyz";
+      e.method = method;
+      e.seed = world;
+      e.ate = {metres(rng), metres(rng), metres(rng), metres(rng), metres(rng), 300};
+      e.rpe = {metres(rng), metres(rng), metres(rng), metres(rng), metres(rng), 299};
+      if (e.method == "none") {
+        none_rmse.push_back(e.ate.rmse_m);
+        none_std.push_back(e.ate.std_m);
+        none_rpe_median.push_back(e.rpe.median_m);
+      } else {
+        oracle_rmse.push_back(e.ate.rmse_m);
+      }
+      entries.push_back(e);
+    }
+  }
+  const auto middle = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[1];
+  };
+  const auto medians = slam::dsslam::median_over_worlds(entries);
+  ASSERT_EQ(medians.size(), 2u);
+  EXPECT_EQ(medians[0].method, "none");
+  EXPECT_EQ(medians[0].seed, 0u);
+  EXPECT_EQ(medians[0].ate.rmse_m, middle(none_rmse));
+  EXPECT_EQ(medians[0].ate.std_m, middle(none_std));
+  EXPECT_EQ(medians[0].rpe.median_m, middle(none_rpe_median));
+  EXPECT_EQ(medians[1].ate.rmse_m, middle(oracle_rmse));
+
+  const std::string md = slam::dsslam::format_tables_markdown(entries);
+  EXPECT_NE(md.find("median over 3 worlds (seeds 5, 4, 6)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| walking_xyz | " + four_decimals(middle(none_rmse)) + " |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| walking_xyz | " + four_decimals(middle(none_rmse) / middle(oracle_rmse))),
+            std::string::npos)
+      << md;
+  for (std::size_t w = 0; w < 3; ++w) {
+    const std::string row =
+        "| walking_xyz | " + std::to_string(entries[2 * w].seed) + " | " +
+        four_decimals(entries[2 * w].ate.rmse_m) + " | " +
+        four_decimals(entries[2 * w + 1].ate.rmse_m) + " | " +
+        four_decimals(entries[2 * w].ate.rmse_m / entries[2 * w + 1].ate.rmse_m) + " |";
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  }
+
+  // One world: the entries as they are, and no per-world table.
+  const std::vector<slam::dsslam::TableEntry> one(entries.begin(), entries.begin() + 2);
+  EXPECT_EQ(slam::dsslam::median_over_worlds(one)[1].ate.rmse_m, one[1].ate.rmse_m);
+  EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("per world"), std::string::npos);
 }
 
 }  // namespace
