@@ -2,7 +2,13 @@
 // that DS-SLAM's filtering from the world's person masks beats no filtering.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <memory>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "slam/datasets/tum_rgbd.hpp"
 #include "slam/dsslam/dsslam_run.hpp"
@@ -45,6 +51,13 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   EXPECT_LT(oracle.evaluation->ate.rmse_m, 0.25 * none.evaluation->ate.rmse_m)
       << "oracle " << oracle.evaluation->ate.rmse_m << " none " << none.evaluation->ate.rmse_m;
   EXPECT_LT(oracle.evaluation->ate.rmse_m, 0.02);
+  // What pulled the unfiltered run: its pose rests on people in some frames, the oracle's not.
+  EXPECT_TRUE(none.has_person_masks && oracle.has_person_masks);
+  EXPECT_GT(none.frames_resting_on_people, 0u);
+  EXPECT_LT(oracle.frames_resting_on_people, none.frames_resting_on_people);
+  EXPECT_LT(oracle.mean_share_of_inliers_on_people, 0.5 * none.mean_share_of_inliers_on_people)
+      << "none " << none.mean_share_of_inliers_on_people << " (" << none.frames_resting_on_people
+      << " frames resting on people), oracle " << oracle.mean_share_of_inliers_on_people;
   for (const char* file : {"trajectory.txt", "timings.csv", "report.html"}) {
     EXPECT_TRUE(fs::is_regular_file(dir / "oracle" / file)) << file;
   }
@@ -52,6 +65,40 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   const auto rows = test::non_empty_lines(test::slurp(dir / "oracle" / "timings.csv"));
   EXPECT_EQ(rows.size(), 31u);
   EXPECT_NE(rows.front().find("overlap_ms"), std::string::npos);
+}
+
+TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> x(-0.4f, 63.4f), y(-0.4f, 47.4f);
+  cv::Mat mask(48, 64, CV_8UC1, cv::Scalar(0));
+  cv::circle(mask, {20, 30}, 12, cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, {45, 0}, {63, 10}, cv::Scalar(1), cv::FILLED);  // any non-zero is a person
+  auto frame = std::make_shared<slam::FrameFeatures>();
+  slam::OdometryFrameResult r;
+  r.tracked = true;
+  std::size_t expected = 0;
+  for (int k = 0; k < 400; ++k) {
+    frame->keypoints.emplace_back(x(rng), y(rng), 7.0f);
+  }
+  // Matches in a shuffled order of frame keypoints, a random half of them inliers.
+  std::vector<int> order(frame->keypoints.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  for (int m = 0; m < 300; ++m) {
+    const int q = order[static_cast<std::size_t>(m)];
+    const bool inlier = rng() % 2 == 0;
+    r.matched.emplace_back(q, m, 0.0f);
+    r.inlier_mask.push_back(inlier ? 1 : 0);
+    const cv::Point2f p = frame->keypoints[static_cast<std::size_t>(q)].pt;
+    const int px = std::clamp(static_cast<int>(std::floor(p.x + 0.5)), 0, 63);
+    const int py = std::clamp(static_cast<int>(std::floor(p.y + 0.5)), 0, 47);
+    expected += inlier && mask.at<std::uint8_t>(py, px) != 0;
+  }
+  r.frame = frame;
+  EXPECT_GT(expected, 10u);
+  EXPECT_EQ(slam::dsslam::inliers_on_mask(r, mask), expected);
 }
 
 TEST(DsslamRun, OracleWithoutMasksIsAnErrorAndWritesNothing) {
