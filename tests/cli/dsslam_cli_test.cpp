@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using testing::HasSubstr;
 
 fs::path synth(const TempDir& dir, int frames) {
-  const fs::path seq = dir / "seq";
+  fs::path seq = dir / "seq";
   const CommandResult r = run_vkslam({"synth", "--out", seq.string(), "--frames",
                                       std::to_string(frames), "--width", "320", "--height", "240",
                                       "--motion", "xyz", "--people-action", "pacing", "--quiet"});

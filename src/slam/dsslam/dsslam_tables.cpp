@@ -183,6 +183,7 @@ std::vector<TableEntry> median_over_worlds(const std::vector<TableEntry>& entrie
       }
       const auto median_of = [&](const auto& field) {
         std::vector<double> values;
+        values.reserve(worlds.size());
         for (const TableEntry* e : worlds) {
           values.push_back(static_cast<double>(field(*e)));
         }
