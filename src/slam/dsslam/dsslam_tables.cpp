@@ -280,7 +280,9 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
   }
   table("Table 4: absolute trajectory error (ATE)", true);
   table("Table 5: translational relative pose error (RPE, frame to frame)", false);
-  md << "## Ratios\n\n| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |\n"
+  md << "## Ratios\n\n"
+     << (seeds.size() > 1 ? "Of the medians over the worlds.\n\n" : "")
+     << "| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |\n"
         "|---|---:|---:|---:|\n";
   for (const std::string& s : sequences) {
     const TableEntry* none = find(s, "none");
@@ -348,7 +350,7 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
   const auto axes = sequences_and_methods(entries);
   const std::vector<std::string>& sequences = axes.first;
   const std::vector<std::string>& methods = axes.second;
-  const int width = 900, height = 420, left = 70, right = 20, top = 50, bottom = 70;
+  const int width = 1000, height = 420, left = 70, right = 20, top = 50, bottom = 70;
   cv::Mat chart(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   // log10 metres, whole decades around the data (at least one).
   double smallest = 1.0, largest = 1e-3;
@@ -389,7 +391,8 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
                       cv::Point(x + static_cast<int>(bar) - 2, height - bottom),
                       colors[m % colors.size()], cv::FILLED);
         char value[16];
-        std::snprintf(value, sizeof(value), "%.4f", e.ate.rmse_m);
+        const double mm = e.ate.rmse_m * 1000.0;  // millimetres: short enough for narrow bars
+        std::snprintf(value, sizeof(value), mm >= 1.0 ? "%.1f" : "%.2f", mm);
         cv::putText(chart, value, {x, y - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.3,
                     cv::Scalar(40, 40, 40));
         if (e.seed == 0) {  // a median over worlds: their range
@@ -418,8 +421,9 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
   }
   const bool over_worlds = entries.size() < all_worlds.size();
   cv::putText(chart,
-              over_worlds ? "ATE RMSE (m, log scale): median over the worlds, line: their range"
-                          : "ATE RMSE (m, log scale): synthetic fr3-like sequences",
+              over_worlds ? "ATE RMSE (log scale, values in mm): median over the worlds, line: "
+                            "their range"
+                          : "ATE RMSE (log scale, values in mm): synthetic fr3-like sequences",
               {left, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
   return chart;
 }

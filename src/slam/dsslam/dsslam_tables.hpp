@@ -58,8 +58,8 @@ std::vector<TableEntry> median_over_worlds(const std::vector<TableEntry>& entrie
 
 std::string format_tables_markdown(const std::vector<TableEntry>& entries);
 nlohmann::json tables_json(const std::vector<TableEntry>& entries);
-// ATE RMSE per sequence and method as grouped bars, each labelled with its value, on a log scale
-// of the whole decades around the data; over several worlds the bar is the median and a black
+// ATE RMSE per sequence and method as grouped bars, each labelled with its value in mm, on a log
+// scale of the whole decades around the data; over several worlds the bar is the median and a black
 // line spans the smallest to the largest.
 cv::Mat ate_bar_chart(const std::vector<TableEntry>& entries);
 
