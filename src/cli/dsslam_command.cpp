@@ -116,6 +116,11 @@ const Registration registration{{
                      "Moving points on people that make the person mask dynamic")
           ->check(CLI::Range(1, 100000))
           ->capture_default_str();
+      app.add_option("--moving-memory", r.moving_memory_frames,
+                     "Frames for which people seen moving stay dynamic after the check last saw "
+                     "them move (0: each frame's check alone, as DS-SLAM)")
+          ->check(CLI::Range(0u, 100000u))
+          ->capture_default_str();
       app.add_option("--expand-kernel", r.expansion.kernel_w,
                      "The mask expansion's mean filter size (pixels, square)")
           ->check(CLI::Range(1, 255))

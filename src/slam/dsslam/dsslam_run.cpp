@@ -223,6 +223,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   // therefore removes nobody: people sitting still are good static features, and a walker's are
   // rejected by RANSAC until the check catches them on the next frame.
   bool people_moving = false;
+  std::optional<std::size_t> last_seen_moving;  // the last frame whose check saw people move
   const std::size_t draw_every =
       std::max<std::size_t>(1, frames / std::max<std::uint32_t>(1, options.feature_frames));
 
@@ -274,14 +275,22 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       const auto got = Clock::now();
       row.wait_ms = ms_between(wait_start, got);
       int regions = 0, dynamic_regions = 0;
-      const cv::Mat dynamic = dynamic_person_regions(
-          person, moving_points, options.min_moving_points,
-          !moving.has_fundamental && people_moving, &regions, &dynamic_regions);
-      row.regions = static_cast<std::size_t>(regions);
-      row.dynamic_regions = static_cast<std::size_t>(dynamic_regions);
+      const bool remembered =
+          last_seen_moving && i - *last_seen_moving <= options.moving_memory_frames;
+      cv::Mat dynamic = dynamic_person_regions(person, moving_points, options.min_moving_points,
+                                               !moving.has_fundamental && people_moving, &regions,
+                                               &dynamic_regions);
       if (moving.has_fundamental && regions > 0) {
         people_moving = dynamic_regions > 0;
       }
+      if (moving.has_fundamental && dynamic_regions > 0) {
+        last_seen_moving = i;
+      } else if (remembered && dynamic_regions == 0) {
+        dynamic = dynamic_person_regions(person, {}, options.min_moving_points, true, &regions,
+                                         &dynamic_regions);
+      }
+      row.regions = static_cast<std::size_t>(regions);
+      row.dynamic_regions = static_cast<std::size_t>(dynamic_regions);
       if (dynamic_regions == 0) {
         return {};
       }
@@ -466,6 +475,13 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       options.expansion.kernel_w, options.expansion.kernel_h,
       static_cast<double>(options.expansion.beta));
   report.paragraph(line);
+  if (options.moving_memory_frames > 0) {
+    std::snprintf(line, sizeof(line),
+                  "People seen moving stay dynamic for %u frames after the check last saw them "
+                  "move (--moving-memory).",
+                  options.moving_memory_frames);
+    report.paragraph(line);
+  }
   if (summary.has_person_masks) {
     std::snprintf(line, sizeof(line),
                   "Against the dataset's person masks (ground truth): %.1f%% of a frame's inliers "

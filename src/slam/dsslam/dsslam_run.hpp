@@ -38,6 +38,11 @@ struct DsslamRunOptions {
   FeatureOdometryOptions odometry;
   MovingCheckOptions moving;
   int min_moving_points = 2;  // moving points on people that make the person mask dynamic
+  // People seen moving stay dynamic for this many frames after the last frame whose check saw
+  // them move; 0: each frame's own check decides (DS-SLAM's rule). The epipolar check cannot see
+  // motion along the epipolar lines (a walker crossing the view of a still or sideways-moving
+  // camera), so it misses walkers in some frames.
+  std::uint32_t moving_memory_frames = 0;
   dynfilter::DynamicFilterConfig expansion;  // eq. 4-5's mean filter and threshold
   bool dense = false;
   std::uint32_t max_frames = 0;      // 0: all

@@ -9,6 +9,9 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "slam/datasets/tum_rgbd.hpp"
 #include "slam/dsslam/dsslam_run.hpp"
@@ -21,6 +24,30 @@ namespace vkslam {
 namespace {
 
 namespace fs = std::filesystem;
+
+// timings.csv's dynamic_regions column, frame by frame.
+std::vector<int> dynamic_regions_per_frame(const fs::path& csv) {
+  const auto rows = test::non_empty_lines(test::slurp(csv));
+  std::vector<std::string> header;
+  std::stringstream names(rows.front());
+  for (std::string name; std::getline(names, name, ',');) {
+    header.push_back(name);
+  }
+  const auto column = static_cast<std::size_t>(
+      std::find(header.begin(), header.end(), "dynamic_regions") - header.begin());
+  std::vector<int> out;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    std::stringstream cells(rows[r]);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(cells, cell, ','); ++c) {
+      if (c == column) {
+        break;
+      }
+    }
+    out.push_back(std::stoi(cell));
+  }
+  return out;
+}
 
 // Two walkers barely move this odometry over a second (RANSAC and the reprojection refinement
 // reject them); four crossing a still camera's view pull the unfiltered run 15 cm off (0.147 m
@@ -65,6 +92,29 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   const auto rows = test::non_empty_lines(test::slurp(dir / "oracle" / "timings.csv"));
   EXPECT_EQ(rows.size(), 31u);
   EXPECT_NE(rows.front().find("overlap_ms"), std::string::npos);
+
+  // With a memory of M frames, people stay dynamic up to M frames after the check saw them move:
+  // every frame dynamic without the memory still is, and every frame dynamic with it has one
+  // dynamic without it at most M frames before.
+  o.moving_memory_frames = 5;
+  const auto remembered = slam::dsslam::run_dsslam(dataset, o, dir / "memory", &test::context());
+  const std::vector<int> without = dynamic_regions_per_frame(dir / "oracle" / "timings.csv");
+  const std::vector<int> with = dynamic_regions_per_frame(dir / "memory" / "timings.csv");
+  ASSERT_EQ(without.size(), 30u);
+  ASSERT_EQ(with.size(), 30u);
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    if (without[i] > 0) {
+      EXPECT_GT(with[i], 0) << "frame " << i;
+    }
+    if (with[i] > 0) {
+      bool seen = false;
+      for (std::size_t j = i >= 5 ? i - 5 : 0; j <= i; ++j) {
+        seen = seen || without[j] > 0;
+      }
+      EXPECT_TRUE(seen) << "frame " << i;
+    }
+  }
+  EXPECT_GT(remembered.frames_with_dynamic_regions, oracle.frames_with_dynamic_regions);
 }
 
 TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask) {
