@@ -122,8 +122,11 @@ cv::Mat render_from_start(vk::Context& context, const fs::path& run_dir, const I
 
 std::size_t inliers_on_mask(const OdometryFrameResult& r, const cv::Mat& person_mask) {
   std::size_t on = 0;
+  if (!r.frame) {
+    return on;
+  }
   for (std::size_t m = 0; m < r.matched.size() && m < r.inlier_mask.size(); ++m) {
-    if (!r.inlier_mask[m] || !r.frame) {
+    if (!r.inlier_mask[m]) {
       continue;
     }
     const cv::Point2f p = r.frame->keypoints[static_cast<std::size_t>(r.matched[m].queryIdx)].pt;
