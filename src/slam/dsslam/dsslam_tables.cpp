@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
-#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -175,10 +174,11 @@ std::vector<TableEntry> median_over_worlds(const std::vector<TableEntry>& entrie
           worlds.push_back(&e);
         }
       }
-      if (worlds.size() == 1) {
+      if (worlds.size() == 1) {  // one world: its entry as it is
         out.push_back(*worlds.front());
+        continue;
       }
-      if (worlds.size() < 2) {
+      if (worlds.empty()) {
         continue;
       }
       const auto median_of = [&](const auto& field) {
@@ -307,20 +307,18 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     md << "---:|---:|\n";
     for (const std::string& s : sequences) {
       for (const std::uint32_t seed : seeds) {
-        const auto rmse = [&](const std::string& m) -> std::optional<double> {
-          for (const TableEntry& e : all_worlds) {
-            if (e.sequence == s && e.method == m && e.seed == seed) {
-              return e.ate.rmse_m;
-            }
+        std::map<std::string, double> rmse;  // this world's, by method
+        for (const TableEntry& e : all_worlds) {
+          if (e.sequence == s && e.seed == seed) {
+            rmse[e.method] = e.ate.rmse_m;
           }
-          return std::nullopt;
-        };
+        }
         md << "| " << s << " | " << seed << " |";
         for (const std::string& m : methods) {
-          md << " " << (rmse(m) ? number(*rmse(m)) : "-") << " |";
+          md << " " << (rmse.count(m) ? number(rmse[m]) : "-") << " |";
         }
         const auto ratio = [&](const std::string& a, const std::string& b) {
-          return rmse(a) && rmse(b) && *rmse(b) > 0 ? number(*rmse(a) / *rmse(b)) : "-";
+          return rmse.count(a) && rmse.count(b) && rmse[b] > 0 ? number(rmse[a] / rmse[b]) : "-";
         };
         md << " " << ratio("none", "oracle") << " | " << ratio("none", "fp32") << " |\n";
       }
