@@ -138,6 +138,12 @@ const Registration registration{{
                      "each keypoint in the keyframe (0: against the whole keyframe)")
           ->check(CLI::Range(0.0, 1000.0))
           ->capture_default_str();
+      app.add_option("--recent-keyframes", r.odometry.recent_keyframes,
+                     "Keyframes tracked, the current one included: each pose is refined "
+                     "against all of them, and one is reused before a new one is made (1: the "
+                     "current keyframe only)")
+          ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
+          ->capture_default_str();
       app.add_option("--nfeatures", r.orb.features, "ORB keypoints per frame at most")
           ->check(CLI::Range(10, 100000))
           ->capture_default_str();

@@ -169,6 +169,12 @@ const Registration registration{{
                      "Inliers under which the frame becomes the keyframe")
           ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
           ->capture_default_str();
+      app.add_option("--recent-keyframes", d.recent_keyframes,
+                     "Keyframes tracked, the current one included: each pose is refined "
+                     "against all of them, and one is reused before a new one is made (1: the "
+                     "current keyframe only)")
+          ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
+          ->capture_default_str();
       app.add_option("--keyframe-translation", d.keyframe_max_translation_m,
                      "Metres from the keyframe beyond which the frame becomes the keyframe")
           ->check(CLI::Range(0.0, 100.0))

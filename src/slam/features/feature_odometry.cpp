@@ -53,6 +53,14 @@ double depth_slope(const cv::Mat& depth_m, int x, int y) {
   return std::hypot(derivative(1, 0), derivative(0, 1));
 }
 
+DepthObservation observation(const FrameFeatures& f, int i) {
+  const cv::KeyPoint& kp = f.keypoints.at(static_cast<std::size_t>(i));
+  return DepthObservation{{kp.pt.x, kp.pt.y},
+                          f.points[static_cast<std::size_t>(i)].z(),
+                          kp.octave,
+                          f.depth_slopes[static_cast<std::size_t>(i)]};
+}
+
 }  // namespace
 
 FrameFeatures with_depth(const Features& features, const cv::Mat& depth_m, const Intrinsics& k,
@@ -141,6 +149,10 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
   auto make_keyframe = [&](const Eigen::Isometry3d& pose) {
     frame->world_from_camera = pose;
     keyframe_ = frame;
+    recent_.push_back(frame);
+    while (recent_.size() > std::max<std::size_t>(options_.recent_keyframes, 1)) {
+      recent_.pop_front();
+    }
     ++keyframes_;
     r.keyframe = true;
   };
@@ -158,31 +170,28 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
     return r;
   }
 
+  std::optional<Eigen::Isometry3d> predicted;  // world_from_camera
+  if (options_.guided_radius_px > 0 && last_motion_) {
+    predicted = last_pose_ * *last_motion_;
+  }
   r.reference = keyframe_;
   if (enough) {
-    std::optional<Eigen::Isometry3d> predicted;
-    if (options_.guided_radius_px > 0 && last_motion_) {
-      predicted = keyframe_->world_from_camera.inverse() * last_pose_ * *last_motion_;
-    }
-    match_and_estimate(*frame, predicted, r);
-    if (r.guided && !r.tracked) {  // the prediction was off: match without it
-      match_and_estimate(*frame, std::nullopt, r);
-    }
+    track_against(*frame, keyframe_, predicted, r);
   } else {
     r.failure = std::to_string(frame->points.size()) + " keypoints with depth, fewer than " +
                 std::to_string(options_.min_keypoints);
   }
 
+  if (r.tracked && !passes_keyframe_rule(r)) {
+    reuse_recent_keyframe(*frame, predicted, r);
+  }
   if (r.tracked) {
+    refine_jointly(*frame, r);
     consecutive_lost_ = 0;
-    r.world_from_camera = keyframe_->world_from_camera * r.keyframe_from_frame;
+    r.world_from_camera = r.reference->world_from_camera * r.keyframe_from_frame;
     last_motion_ = last_pose_.inverse() * r.world_from_camera;
     last_pose_ = r.world_from_camera;
-    const bool new_keyframe =
-        r.inliers < options_.keyframe_min_inliers ||
-        r.keyframe_from_frame.translation().norm() > options_.keyframe_max_translation_m ||
-        rotation_deg(r.keyframe_from_frame) > options_.keyframe_max_rotation_deg;
-    if (new_keyframe) {
+    if (!passes_keyframe_rule(r)) {
       make_keyframe(r.world_from_camera);
     }
   } else {
@@ -199,7 +208,97 @@ OdometryFrameResult FeatureOdometry::track(const cv::Mat& image, const cv::Mat& 
   return r;
 }
 
-void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
+bool FeatureOdometry::passes_keyframe_rule(const OdometryFrameResult& r) const {
+  return r.inliers >= options_.keyframe_min_inliers &&
+         r.keyframe_from_frame.translation().norm() <= options_.keyframe_max_translation_m &&
+         rotation_deg(r.keyframe_from_frame) <= options_.keyframe_max_rotation_deg;
+}
+
+void FeatureOdometry::reuse_recent_keyframe(const FrameFeatures& frame,
+                                            const std::optional<Eigen::Isometry3d>& predicted,
+                                            OdometryFrameResult& r) {
+  bool reused = false;
+  for (auto it = recent_.rbegin(); it != recent_.rend(); ++it) {
+    if (*it == keyframe_) {
+      continue;
+    }
+    OdometryFrameResult other;
+    other.index = r.index;
+    track_against(frame, *it, predicted, other);
+    const double match_ms = r.match_ms + other.match_ms;
+    const double ransac_ms = r.ransac_ms + other.ransac_ms;
+    if (other.tracked && passes_keyframe_rule(other) && (!reused || other.inliers > r.inliers)) {
+      other.keypoints = r.keypoints;
+      other.with_depth = r.with_depth;
+      other.extract_ms = r.extract_ms;
+      r = std::move(other);
+      reused = true;
+    }
+    r.match_ms = match_ms;
+    r.ransac_ms = ransac_ms;
+  }
+  keyframe_ = r.reference;
+}
+
+void FeatureOdometry::refine_jointly(const FrameFeatures& frame, OdometryFrameResult& r) {
+  if (recent_.size() < 2 || !options_.refine_by_reprojection) {
+    return;
+  }
+  const auto start = Clock::now();
+  const FrameFeatures& reference = *r.reference;
+  const Eigen::Isometry3d world_from_frame = reference.world_from_camera * r.keyframe_from_frame;
+  std::vector<DepthObservation> seen_here, seen_there;
+  std::vector<Eigen::Isometry3d> reference_from_observer;
+  std::vector<std::uint8_t> initial;
+  for (std::size_t i = 0; i < r.matched.size(); ++i) {
+    seen_here.push_back(observation(frame, r.matched[i].queryIdx));
+    seen_there.push_back(observation(reference, r.matched[i].trainIdx));
+    reference_from_observer.push_back(Eigen::Isometry3d::Identity());
+    initial.push_back(r.inlier_mask[i]);
+  }
+  GuidedMatchOptions guided;
+  guided.radius_px = options_.joint_radius_px;
+  for (const auto& other : recent_) {
+    if (other == r.reference) {
+      continue;
+    }
+    const Eigen::Isometry3d other_from_frame =
+        other->world_from_camera.inverse() * world_from_frame;
+    const Eigen::Isometry3d reference_from_other =
+        reference.world_from_camera.inverse() * other->world_from_camera;
+    for (const cv::DMatch& m : guided_match(frame, *other, other_from_frame, intrinsics_, guided)) {
+      seen_here.push_back(observation(frame, m.queryIdx));
+      seen_there.push_back(observation(*other, m.trainIdx));
+      reference_from_observer.push_back(reference_from_other);
+      initial.push_back(1);
+    }
+  }
+  PoseRefinementOptions refinement = options_.refinement;
+  refinement.min_inliers = options_.min_inliers;
+  const PoseRefinementResult refined =
+      refine_pose_by_reprojection(intrinsics_, seen_here, seen_there, r.keyframe_from_frame,
+                                  initial, refinement, reference_from_observer);
+  if (refined.ok) {
+    r.keyframe_from_frame = refined.keyframe_from_frame;
+    r.inlier_mask.assign(refined.inlier_mask.begin(),
+                         refined.inlier_mask.begin() + static_cast<long>(r.matched.size()));
+    r.inliers = static_cast<std::size_t>(std::count(r.inlier_mask.begin(), r.inlier_mask.end(), 1));
+  }
+  r.ransac_ms += ms_since(start);
+}
+
+void FeatureOdometry::track_against(const FrameFeatures& frame,
+                                    const std::shared_ptr<const FrameFeatures>& reference,
+                                    const std::optional<Eigen::Isometry3d>& predicted,
+                                    OdometryFrameResult& r) {
+  r.reference = reference;
+  match_and_estimate(frame, *reference, predicted, r);
+  if (r.guided && !r.tracked) {  // the prediction was off: match without it
+    match_and_estimate(frame, *reference, std::nullopt, r);
+  }
+}
+
+void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const FrameFeatures& reference,
                                          const std::optional<Eigen::Isometry3d>& predicted,
                                          OdometryFrameResult& r) {
   const auto match_start = Clock::now();
@@ -208,11 +307,12 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
   if (predicted) {
     GuidedMatchOptions guided;
     guided.radius_px = options_.guided_radius_px;
-    r.matched = guided_match(frame, *keyframe_, *predicted, intrinsics_, guided);
+    r.matched = guided_match(frame, reference, reference.world_from_camera.inverse() * *predicted,
+                             intrinsics_, guided);
     r.guided = r.matched.size() >= options_.guided_min_matches;
   }
   if (!r.guided) {
-    r.matched = frontend_.match(frame.descriptors, keyframe_->descriptors);
+    r.matched = frontend_.match(frame.descriptors, reference.descriptors);
   }
   r.match_ms += ms_since(match_start);
   r.matches = r.matched.size();
@@ -225,7 +325,7 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
     to.reserve(r.matched.size());
     for (const cv::DMatch& m : r.matched) {
       from.push_back(frame.points.at(static_cast<std::size_t>(m.queryIdx)));
-      to.push_back(keyframe_->points.at(static_cast<std::size_t>(m.trainIdx)));
+      to.push_back(reference.points.at(static_cast<std::size_t>(m.trainIdx)));
       if (options_.weight_by_depth_noise) {
         const double a = depth_noise_sigma_m(from.back().z());
         const double b = depth_noise_sigma_m(to.back().z());
@@ -246,16 +346,9 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame,
       std::vector<DepthObservation> seen_here, seen_there;
       seen_here.reserve(r.matched.size());
       seen_there.reserve(r.matched.size());
-      auto observation = [](const FrameFeatures& f, int i) {
-        const cv::KeyPoint& kp = f.keypoints.at(static_cast<std::size_t>(i));
-        return DepthObservation{{kp.pt.x, kp.pt.y},
-                                f.points[static_cast<std::size_t>(i)].z(),
-                                kp.octave,
-                                f.depth_slopes[static_cast<std::size_t>(i)]};
-      };
       for (const cv::DMatch& m : r.matched) {
         seen_here.push_back(observation(frame, m.queryIdx));
-        seen_there.push_back(observation(*keyframe_, m.trainIdx));
+        seen_there.push_back(observation(reference, m.trainIdx));
       }
       PoseRefinementOptions refinement = options_.refinement;
       refinement.min_inliers = options_.min_inliers;

@@ -8,7 +8,9 @@
 //
 // Keyframe rule (after frame F is tracked against keyframe K):
 //   F becomes the keyframe when its inliers drop under `keyframe_min_inliers`, or when the
-//   motion K -> F exceeds `keyframe_max_translation_m` or `keyframe_max_rotation_deg`.
+//   motion K -> F exceeds `keyframe_max_translation_m` or `keyframe_max_rotation_deg`, unless
+//   one of the recent keyframes still passes the rule (`recent_keyframes`). The pose is refined
+//   against the recent keyframes together.
 // Tracking fails when there are fewer than `min_inliers` inliers (or RANSAC fails, or the frame
 // has too few keypoints with depth): the frame keeps the last pose and counts as lost. After
 // `max_lost_before_reset` consecutive lost frames, the last of them becomes the keyframe at the
@@ -17,6 +19,7 @@
 // The first frame is the first keyframe, at the identity (or `initial_pose`).
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <deque>
 #include <map>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -97,6 +100,17 @@ struct FeatureOdometryOptions {
   // fails on them, the frame is matched by the frontend as without guidance.
   double guided_radius_px = 0;
   std::size_t guided_min_matches = 40;
+  // The last keyframes kept, the current one included (1: the current only). With more:
+  //  - a frame that fails the keyframe rule against the current keyframe is tried against the
+  //    others, newest first, and the one that passes it with the most inliers becomes current
+  //    again instead of a new keyframe (a camera back at a view, or a still one while people
+  //    cross it, goes on from the keyframe that saw it, not from a chain of new ones);
+  //  - the pose is then refined against all of them at once: each other keyframe is matched by
+  //    guided search within `joint_radius_px` of where the pose puts each keypoint, and those
+  //    pairs join the reference's in one refinement, so that one keyframe's error does not
+  //    become the frame's (a local map of keyframes, as ORB-SLAM2 tracks its local map).
+  std::size_t recent_keyframes = 8;
+  double joint_radius_px = 8;
 };
 
 // One frame's features with depth, as kept for a keyframe.
@@ -151,16 +165,30 @@ class FeatureOdometry {
   std::size_t keyframes() const { return keyframes_; }
 
  private:
-  // Matches `frame` against the keyframe (guided by `predicted` keyframe_from_frame where given)
+  // Matches `frame` against `reference` (guided by the predicted world_from_camera where given)
   // and estimates the motion by RANSAC, into r's matches, inliers, pose and failure.
-  void match_and_estimate(const FrameFeatures& frame,
+  void match_and_estimate(const FrameFeatures& frame, const FrameFeatures& reference,
                           const std::optional<Eigen::Isometry3d>& predicted,
                           OdometryFrameResult& r);
+  // Tracks `frame` against `reference` into r: guided first where there is a prediction, then
+  // against the whole reference if that fails.
+  void track_against(const FrameFeatures& frame,
+                     const std::shared_ptr<const FrameFeatures>& reference,
+                     const std::optional<Eigen::Isometry3d>& predicted, OdometryFrameResult& r);
+  bool passes_keyframe_rule(const OdometryFrameResult& r) const;
+  // Refines r's pose against the reference and the other recent keyframes together.
+  void refine_jointly(const FrameFeatures& frame, OdometryFrameResult& r);
+  // r (tracked against the current keyframe) failed the keyframe rule: tries the other recent
+  // keyframes and keeps in r the one that passes it with the most inliers; it becomes current.
+  void reuse_recent_keyframe(const FrameFeatures& frame,
+                             const std::optional<Eigen::Isometry3d>& predicted,
+                             OdometryFrameResult& r);
 
   FeatureFrontend& frontend_;
   Intrinsics intrinsics_;
   FeatureOdometryOptions options_;
   std::shared_ptr<const FrameFeatures> keyframe_;
+  std::deque<std::shared_ptr<const FrameFeatures>> recent_;  // the newest last
   Eigen::Isometry3d last_pose_;
   // The camera's motion over the last step (previous_from_last) while the last two frames were
   // tracked, for the constant-velocity prediction.

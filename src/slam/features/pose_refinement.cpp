@@ -31,23 +31,27 @@ Eigen::Vector3d back_project(const Intrinsics& k, double u, double v, double z) 
   return {(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z};
 }
 
-PoseRefinementResult refine_pose_by_reprojection(const Intrinsics& k,
-                                                 std::span<const DepthObservation> frame,
-                                                 std::span<const DepthObservation> keyframe,
-                                                 const Eigen::Isometry3d& initial,
-                                                 std::span<const std::uint8_t> initial_inliers,
-                                                 const PoseRefinementOptions& options) {
+PoseRefinementResult refine_pose_by_reprojection(
+    const Intrinsics& k, std::span<const DepthObservation> frame,
+    std::span<const DepthObservation> keyframe, const Eigen::Isometry3d& initial,
+    std::span<const std::uint8_t> initial_inliers, const PoseRefinementOptions& options,
+    std::span<const Eigen::Isometry3d> keyframe_from_observer) {
   if (frame.size() != keyframe.size() ||
-      (!initial_inliers.empty() && initial_inliers.size() != frame.size())) {
+      (!initial_inliers.empty() && initial_inliers.size() != frame.size()) ||
+      (!keyframe_from_observer.empty() && keyframe_from_observer.size() != frame.size())) {
     throw Error("pose refinement: " + std::to_string(frame.size()) + " frame and " +
                 std::to_string(keyframe.size()) + " keyframe observations, " +
-                std::to_string(initial_inliers.size()) + " initial inlier flags");
+                std::to_string(initial_inliers.size()) + " initial inlier flags, " +
+                std::to_string(keyframe_from_observer.size()) + " observer poses");
   }
   const std::size_t n = frame.size();
   std::vector<Eigen::Vector3d> points(n);  // keyframe points, keyframe camera frame
   std::vector<double> pixel_sigma(n), depth_sigma(n);
   for (std::size_t i = 0; i < n; ++i) {
     points[i] = back_project(k, keyframe[i].pixel.x(), keyframe[i].pixel.y(), keyframe[i].depth_m);
+    if (!keyframe_from_observer.empty()) {
+      points[i] = keyframe_from_observer[i] * points[i];
+    }
     const double a = options.pixel_sigma * std::pow(options.pyramid_scale, frame[i].octave);
     const double b = options.pixel_sigma * std::pow(options.pyramid_scale, keyframe[i].octave);
     pixel_sigma[i] = std::sqrt(a * a + b * b);

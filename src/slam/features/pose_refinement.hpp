@@ -49,13 +49,15 @@ struct PoseRefinementResult {
 
 // Pairs k: `frame[k]` and `keyframe[k]` observe one point. `initial` is keyframe_from_frame
 // and `initial_inliers` the pairs the first round uses (e.g. from 3D-3D RANSAC; empty: all).
+// Where `keyframe_from_observer` is given (one per pair), pair k's second view is not the
+// keyframe but another one at that pose relative to it (an older keyframe, in tracking against
+// several at once); empty: every pair is seen from the keyframe itself.
 // Throws vkslam::Error for unequal counts (a caller's bug).
-PoseRefinementResult refine_pose_by_reprojection(const Intrinsics& intrinsics,
-                                                 std::span<const DepthObservation> frame,
-                                                 std::span<const DepthObservation> keyframe,
-                                                 const Eigen::Isometry3d& initial,
-                                                 std::span<const std::uint8_t> initial_inliers = {},
-                                                 const PoseRefinementOptions& options = {});
+PoseRefinementResult refine_pose_by_reprojection(
+    const Intrinsics& intrinsics, std::span<const DepthObservation> frame,
+    std::span<const DepthObservation> keyframe, const Eigen::Isometry3d& initial,
+    std::span<const std::uint8_t> initial_inliers = {}, const PoseRefinementOptions& options = {},
+    std::span<const Eigen::Isometry3d> keyframe_from_observer = {});
 
 // The Kinect's axial depth noise at z metres (Nguyen et al. 2012), in metres.
 double depth_noise_sigma_m(double z);

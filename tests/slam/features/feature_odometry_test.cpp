@@ -179,6 +179,42 @@ TEST(FeatureOdometry, KeyframeRule) {
   EXPECT_EQ(run_odometry(dataset, inliers).keyframes, 10u);
 }
 
+// A camera that comes back: the first frame seen again after ten, with a keyframe at every
+// 2 cm, is tracked against the first keyframe (kept among the recent ones) at the identity and
+// makes no new keyframe; with the current keyframe only, it becomes a new one.
+TEST(FeatureOdometry, AViewSeenAgainReusesItsRecentKeyframe) {
+  const test::TempDir dir;
+  const slam::TumRgbdDataset dataset(write_sequence(dir, synth::Motion::Xyz, 10));
+  for (const std::size_t recent : {std::size_t{1}, std::size_t{100}}) {
+    SCOPED_TRACE("recent keyframes " + std::to_string(recent));
+    slam::OpencvOrbFrontend frontend(small_image_orb());
+    slam::FeatureOdometryOptions options;
+    options.keyframe_max_translation_m = 0.02;
+    options.recent_keyframes = recent;
+    slam::FeatureOdometry odometry(frontend, *dataset.intrinsics(), options);
+    for (std::size_t i = 0; i < dataset.size(); ++i) {
+      const slam::RgbdFrame f = dataset.frame(i);
+      ASSERT_FALSE(odometry.track(f.rgb, f.depth_m).lost) << "frame " << i;
+    }
+    const std::size_t keyframes = odometry.keyframes();
+    ASSERT_GE(keyframes, 3u) << "the camera should have moved over several keyframes";
+    const slam::RgbdFrame first = dataset.frame(0);
+    const auto again = odometry.track(first.rgb, first.depth_m);
+    ASSERT_TRUE(again.tracked) << again.failure;
+    if (recent == 1) {
+      EXPECT_TRUE(again.keyframe);
+      EXPECT_EQ(odometry.keyframes(), keyframes + 1);
+      EXPECT_NE(again.reference->index, 0u);
+    } else {
+      EXPECT_FALSE(again.keyframe);
+      EXPECT_EQ(odometry.keyframes(), keyframes);
+      EXPECT_EQ(again.reference->index, 0u);
+      EXPECT_EQ(odometry.keyframe()->index, 0u) << "the reused keyframe becomes the current one";
+      EXPECT_LT(again.world_from_camera.translation().norm(), 2e-3);
+    }
+  }
+}
+
 TEST(FeatureOdometry, LostFramesKeepTheLastPoseAndTrackingRecovers) {
   const test::TempDir dir;
   const slam::TumRgbdDataset dataset(write_sequence(dir, synth::Motion::Xyz, 8));
@@ -225,6 +261,9 @@ TEST(FeatureOdometry, RepeatedLossRestartsFromTheLastPose) {
   slam::FeatureOdometryOptions options;
   options.max_lost_before_reset = 2;
   options.max_depth_step = 0;  // the random depth below is all edges
+  // The restart's keyframe only: the first one would join the refinement of the frames below,
+  // whose random depth fits it nowhere.
+  options.recent_keyframes = 1;
   slam::FeatureOdometry odometry(frontend, *dataset.intrinsics(), options);
   const slam::RgbdFrame f0 = dataset.frame(0), f3 = dataset.frame(3);
   odometry.track(f0.rgb, f0.depth_m);

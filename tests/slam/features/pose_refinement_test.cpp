@@ -127,6 +127,38 @@ TEST(PoseRefinement, NoiseFreeViewsGiveTheMotionExactly) {
   }
 }
 
+// Pairs whose second view is another keyframe (tracking against several at once): with that
+// view's pose relative to the keyframe, noise-free pairs from both give the motion exactly; read
+// as if seen from the keyframe itself, the other view's pairs pull the pose away.
+TEST(PoseRefinement, PairsSeenFromAnotherKeyframeUseItsPose) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Isometry3d T = random_motion(rng, 0.2, 0.2);      // keyframe_from_frame
+    const Eigen::Isometry3d other = random_motion(rng, 0.2, 0.3);  // keyframe_from_other
+    Views views = make_views(rng, T, 60, 0, 639, 0, 479, 0.6, 5.0);
+    const Views seen_by_other = make_views(rng, other.inverse() * T, 60, 0, 639, 0, 479, 0.6, 5.0);
+    std::vector<Eigen::Isometry3d> observers(views.frame.size(), Eigen::Isometry3d::Identity());
+    for (std::size_t i = 0; i < seen_by_other.frame.size(); ++i) {
+      views.frame.push_back(seen_by_other.frame[i]);
+      views.keyframe.push_back(seen_by_other.keyframe[i]);
+      observers.push_back(other);
+    }
+    const Eigen::Isometry3d start = random_motion(rng, 0.03, 0.03) * T;
+    const auto r =
+        refine_pose_by_reprojection(kCamera, views.frame, views.keyframe, start, {}, {}, observers);
+    ASSERT_TRUE(r.ok) << "trial " << trial;
+    EXPECT_LT(translation_error(r.keyframe_from_frame, T), 1e-7) << "trial " << trial;
+    EXPECT_LT(rotation_error_deg(r.keyframe_from_frame, T), 1e-6) << "trial " << trial;
+    EXPECT_EQ(r.inliers, views.frame.size()) << "trial " << trial;
+    const auto blind = refine_pose_by_reprojection(kCamera, views.frame, views.keyframe, start);
+    EXPECT_TRUE(!blind.ok || blind.inliers < views.frame.size() ||
+                translation_error(blind.keyframe_from_frame, T) > 1e-3)
+        << "trial " << trial;
+  }
+}
+
 TEST(PoseRefinement, EndsAtAMinimumOfTheWhitenedCost) {
   const std::uint64_t seed = fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
@@ -259,6 +291,10 @@ TEST(PoseRefinement, RefusesUnequalInputs) {
   EXPECT_THROW(
       refine_pose_by_reprojection(kCamera, three, three, Eigen::Isometry3d::Identity(), flags),
       Error);
+  const std::vector<Eigen::Isometry3d> observers(2, Eigen::Isometry3d::Identity());
+  EXPECT_THROW(refine_pose_by_reprojection(kCamera, three, three, Eigen::Isometry3d::Identity(), {},
+                                           {}, observers),
+               Error);
 }
 
 }  // namespace
