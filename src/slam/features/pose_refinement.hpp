@@ -51,7 +51,9 @@ struct PoseRefinementResult {
 // and `initial_inliers` the pairs the first round uses (e.g. from 3D-3D RANSAC; empty: all).
 // Where `keyframe_from_observer` is given (one per pair), pair k's second view is not the
 // keyframe but another one at that pose relative to it (an older keyframe, in tracking against
-// several at once); empty: every pair is seen from the keyframe itself.
+// several at once); empty: every pair is seen from the keyframe itself. That view's noise is
+// weighed as the keyframe's would be (its depth sigma as if along the frame's axis), which holds
+// for views a few centimetres and degrees apart, as recent keyframes are.
 // Throws vkslam::Error for unequal counts (a caller's bug).
 PoseRefinementResult refine_pose_by_reprojection(
     const Intrinsics& intrinsics, std::span<const DepthObservation> frame,
