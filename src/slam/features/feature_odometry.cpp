@@ -61,6 +61,16 @@ DepthObservation observation(const FrameFeatures& f, int i) {
                           f.depth_slopes[static_cast<std::size_t>(i)]};
 }
 
+// Appends each match's two observations: the frame's keypoint and the reference's.
+void add_pairs(const FrameFeatures& frame, const FrameFeatures& reference,
+               const std::vector<cv::DMatch>& matches, std::vector<DepthObservation>& seen_here,
+               std::vector<DepthObservation>& seen_there) {
+  for (const cv::DMatch& m : matches) {
+    seen_here.push_back(observation(frame, m.queryIdx));
+    seen_there.push_back(observation(reference, m.trainIdx));
+  }
+}
+
 }  // namespace
 
 FrameFeatures with_depth(const Features& features, const cv::Mat& depth_m, const Intrinsics& k,
@@ -110,6 +120,7 @@ FeatureOdometry::FeatureOdometry(FeatureFrontend& frontend, const Intrinsics& in
   }
   options_.min_inliers = std::max<std::size_t>(options_.min_inliers, 3);
   options_.ransac.min_inliers = options_.min_inliers;
+  options_.refinement.min_inliers = options_.min_inliers;
   options_.min_keypoints = std::max(options_.min_keypoints, options_.min_inliers);
 }
 
@@ -248,14 +259,10 @@ void FeatureOdometry::refine_jointly(const FrameFeatures& frame, OdometryFrameRe
   const FrameFeatures& reference = *r.reference;
   const Eigen::Isometry3d world_from_frame = reference.world_from_camera * r.keyframe_from_frame;
   std::vector<DepthObservation> seen_here, seen_there;
-  std::vector<Eigen::Isometry3d> reference_from_observer;
-  std::vector<std::uint8_t> initial;
-  for (std::size_t i = 0; i < r.matched.size(); ++i) {
-    seen_here.push_back(observation(frame, r.matched[i].queryIdx));
-    seen_there.push_back(observation(reference, r.matched[i].trainIdx));
-    reference_from_observer.push_back(Eigen::Isometry3d::Identity());
-    initial.push_back(r.inlier_mask[i]);
-  }
+  add_pairs(frame, reference, r.matched, seen_here, seen_there);
+  std::vector<Eigen::Isometry3d> reference_from_observer(r.matched.size(),
+                                                         Eigen::Isometry3d::Identity());
+  std::vector<std::uint8_t> initial = r.inlier_mask;
   GuidedMatchOptions guided;
   guided.radius_px = options_.joint_radius_px;
   for (const auto& other : recent_) {
@@ -266,18 +273,15 @@ void FeatureOdometry::refine_jointly(const FrameFeatures& frame, OdometryFrameRe
         other->world_from_camera.inverse() * world_from_frame;
     const Eigen::Isometry3d reference_from_other =
         reference.world_from_camera.inverse() * other->world_from_camera;
-    for (const cv::DMatch& m : guided_match(frame, *other, other_from_frame, intrinsics_, guided)) {
-      seen_here.push_back(observation(frame, m.queryIdx));
-      seen_there.push_back(observation(*other, m.trainIdx));
-      reference_from_observer.push_back(reference_from_other);
-      initial.push_back(1);
-    }
+    const std::vector<cv::DMatch> matches =
+        guided_match(frame, *other, other_from_frame, intrinsics_, guided);
+    add_pairs(frame, *other, matches, seen_here, seen_there);
+    reference_from_observer.resize(seen_here.size(), reference_from_other);
+    initial.resize(seen_here.size(), 1);
   }
-  PoseRefinementOptions refinement = options_.refinement;
-  refinement.min_inliers = options_.min_inliers;
   const PoseRefinementResult refined =
       refine_pose_by_reprojection(intrinsics_, seen_here, seen_there, r.keyframe_from_frame,
-                                  initial, refinement, reference_from_observer);
+                                  initial, options_.refinement, reference_from_observer);
   if (refined.ok) {
     r.keyframe_from_frame = refined.keyframe_from_frame;
     r.inlier_mask.assign(refined.inlier_mask.begin(),
@@ -344,16 +348,10 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const Frame
     }
     if (motion.ok && options_.refine_by_reprojection) {
       std::vector<DepthObservation> seen_here, seen_there;
-      seen_here.reserve(r.matched.size());
-      seen_there.reserve(r.matched.size());
-      for (const cv::DMatch& m : r.matched) {
-        seen_here.push_back(observation(frame, m.queryIdx));
-        seen_there.push_back(observation(reference, m.trainIdx));
-      }
-      PoseRefinementOptions refinement = options_.refinement;
-      refinement.min_inliers = options_.min_inliers;
-      const PoseRefinementResult refined = refine_pose_by_reprojection(
-          intrinsics_, seen_here, seen_there, motion.T_to_from, motion.inlier_mask, refinement);
+      add_pairs(frame, reference, r.matched, seen_here, seen_there);
+      const PoseRefinementResult refined =
+          refine_pose_by_reprojection(intrinsics_, seen_here, seen_there, motion.T_to_from,
+                                      motion.inlier_mask, options_.refinement);
       if (refined.ok) {
         r.inliers = refined.inliers;
         r.inlier_mask = refined.inlier_mask;
