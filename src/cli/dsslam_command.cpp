@@ -19,6 +19,7 @@ struct DsslamOptions {
   std::string format = "auto";
   std::string out;
   std::string precision = "fp32";
+  std::string moving_test = "auto";
   slam::dsslam::DsslamRunOptions run;
   bool json = false;
 };
@@ -29,6 +30,7 @@ nlohmann::json stats(const slam::ErrorStatistics& s) {
 
 int run(DsslamOptions& o) {
   o.run.precision = o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
+  o.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
   o.run.quiet = o.run.quiet || o.json;
   const auto dataset = slam::open_dataset(o.dataset, o.format);
   const slam::dsslam::DsslamRunSummary s = slam::dsslam::run_dsslam(*dataset, o.run, o.out);
@@ -42,6 +44,7 @@ int run(DsslamOptions& o) {
                       {"keyframes", s.keyframes},
                       {"wall_s", s.wall_s},
                       {"frames_with_dynamic_regions", s.frames_with_dynamic_regions},
+                      {"frames_tested_by_homography", s.frames_tested_by_homography},
                       {"median_keypoints", s.median_keypoints},
                       {"median_removed", s.median_removed},
                       {"median_ms",
@@ -108,9 +111,16 @@ const Registration registration{{
       app.add_flag("--dense", r.dense,
                    "Also build the KinectFusion map with and without the dynamic filter and "
                    "render both from the first pose");
-      app.add_option("--epipolar-threshold", r.moving.epipolar_threshold_px,
-                     "Epipolar distance (px) over which a tracked point is moving")
+      app.add_option("--moving-threshold", r.moving.moving_threshold_px,
+                     "Distance (px) from the epipolar line, or from the homography's prediction, "
+                     "over which a tracked point is moving")
           ->check(CLI::Range(0.01, 100.0))
+          ->capture_default_str();
+      app.add_option("--moving-test", o->moving_test,
+                     "auto: the homography's prediction where it maps most tracked points (a "
+                     "still or turning camera), else the epipolar distance; epipolar: the "
+                     "epipolar distance always, as DS-SLAM")
+          ->check(CLI::IsMember({"auto", "epipolar"}))
           ->capture_default_str();
       app.add_option("--min-moving-points", r.min_moving_points,
                      "Moving points on people that make the person mask dynamic")

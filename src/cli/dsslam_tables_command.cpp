@@ -13,6 +13,7 @@ namespace {
 struct TablesCommandOptions {
   std::string out;
   std::vector<std::string> sequences, methods;
+  std::string moving_test = "auto";
   slam::dsslam::TablesOptions tables;
   bool json = false;
 };
@@ -23,6 +24,7 @@ int run(TablesCommandOptions& o) {
   }
   o.tables.sequences = o.sequences;
   o.tables.methods = o.methods;
+  o.tables.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
   o.tables.quiet = o.tables.quiet || o.json;
   const auto entries = slam::dsslam::run_dsslam_tables(o.tables, o.out);
   if (o.json) {
@@ -65,6 +67,14 @@ const Registration registration{{
           ->delimiter(',');
       app.add_option("--methods", o->methods, "Only these of none, oracle, fp32, int8")
           ->delimiter(',');
+      app.add_option("--moving-test", o->moving_test,
+                     "The moving-consistency check's test, as vkslam dsslam's (auto, epipolar)")
+          ->check(CLI::IsMember({"auto", "epipolar"}))
+          ->capture_default_str();
+      app.add_option("--recent-keyframes", o->tables.run.odometry.recent_keyframes,
+                     "Keyframes tracked, as vkslam dsslam's")
+          ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
+          ->capture_default_str();
       app.add_flag("--quiet", o->tables.quiet, "No progress on stderr");
       app.add_flag("--json", o->json, "Print tables.json");
       return [o] { return run(*o); };

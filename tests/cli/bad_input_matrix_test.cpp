@@ -617,9 +617,9 @@ const std::vector<Case>& matrix() {
        "mask"},
       {"dsslam", "out-of-range option",
        [](const Row& r) {
-         return dsslam(r.tum(), r, {"--epipolar-threshold", "-1"});
+         return dsslam(r.tum(), r, {"--moving-threshold", "-1"});
        },
-       "--epipolar-threshold"},
+       "--moving-threshold"},
       {"dsslam", "missing model file",
        [](const Row& r) {
          return dsslam(r.tum(), r, {"--segmentation", s(r / "none.onnx")});

@@ -94,6 +94,7 @@ struct FrameRow {
          overlap_ms = 0, expansion_gpu_ms = 0;
   std::size_t corners = 0, tracked_points = 0, moving_points = 0, regions = 0, dynamic_regions = 0,
               keypoints = 0, removed = 0, with_depth = 0, inliers = 0;
+  MotionModel moving_model = MotionModel::None;
   std::optional<std::size_t> inliers_on_people;  // ground truth, where the dataset has masks
   bool tracked = false, keyframe = false;
 };
@@ -259,6 +260,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     row.tracked_points = moving.previous.size();
     const std::vector<cv::Point2f> moving_points = moving.moving_points();
     row.moving_points = moving_points.size();
+    row.moving_model = moving.model;
 
     cv::Mat expanded;
     Clock::time_point wait_start = Clock::now();
@@ -280,13 +282,13 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       int regions = 0, dynamic_regions = 0;
       const bool remembered =
           last_seen_moving && i - *last_seen_moving <= options.moving_memory_frames;
-      cv::Mat dynamic = dynamic_person_regions(person, moving_points, options.min_moving_points,
-                                               !moving.has_fundamental && people_moving, &regions,
-                                               &dynamic_regions);
-      if (moving.has_fundamental && regions > 0) {
+      cv::Mat dynamic =
+          dynamic_person_regions(person, moving_points, options.min_moving_points,
+                                 !moving.checked() && people_moving, &regions, &dynamic_regions);
+      if (moving.checked() && regions > 0) {
         people_moving = dynamic_regions > 0;
       }
-      if (moving.has_fundamental && dynamic_regions > 0) {
+      if (moving.checked() && dynamic_regions > 0) {
         last_seen_moving = i;
       } else if (remembered && dynamic_regions == 0) {
         dynamic = dynamic_person_regions(person, {}, options.min_moving_points, true, &regions,
@@ -338,6 +340,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     if (row.dynamic_regions > 0) {
       ++summary.frames_with_dynamic_regions;
     }
+    summary.frames_tested_by_homography += row.moving_model == MotionModel::Homography;
     estimate.push_back({frame.timestamp, r.world_from_camera});
     if (frame.T_world_camera) {
       truth.push_back({frame.timestamp, *frame.T_world_camera});
@@ -364,7 +367,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   std::ostringstream csv;
   csv << "frame,timestamp,moving_check_ms,extract_ms,wait_ms,removal_ms,match_ms,ransac_ms,"
          "track_ms,segment_start_ms,segment_end_ms,segment_ms,segment_gpu_ms,overlap_ms,"
-         "expansion_gpu_ms,frame_ms,corners,tracked_points,moving_points,regions,dynamic_regions,"
+         "expansion_gpu_ms,frame_ms,corners,tracked_points,moving_model,moving_points,regions,"
+         "dynamic_regions,"
          "keypoints,removed,with_depth,inliers,inliers_on_people,tracked,keyframe\n";
   std::map<std::string, std::vector<double>> series;
   for (const FrameRow& w : rows) {
@@ -374,9 +378,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
         << number(w.segment_start_ms) << "," << number(w.segment_end_ms) << ","
         << number(w.segment_ms) << "," << number(w.segment_gpu_ms) << "," << number(w.overlap_ms)
         << "," << number(w.expansion_gpu_ms) << "," << number(w.frame_ms) << "," << w.corners << ","
-        << w.tracked_points << "," << w.moving_points << "," << w.regions << ","
-        << w.dynamic_regions << "," << w.keypoints << "," << w.removed << "," << w.with_depth << ","
-        << w.inliers << ","
+        << w.tracked_points << "," << motion_model_name(w.moving_model) << "," << w.moving_points
+        << "," << w.regions << "," << w.dynamic_regions << "," << w.keypoints << "," << w.removed
+        << "," << w.with_depth << "," << w.inliers << ","
         << (w.inliers_on_people ? std::to_string(*w.inliers_on_people) : std::string()) << ","
         << w.tracked << "," << w.keyframe << "\n";
     if (w.inliers_on_people && w.inliers > 0) {
@@ -468,14 +472,16 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       line, sizeof(line),
       "%u frames, segmentation %s (precision %s); tracked %u, lost %u, %u keyframes; %.1f s wall. "
       "Dynamic person regions in %u frames. Median per frame: %.0f keypoints, %.0f removed, %.0f "
-      "inliers, %.0f moving points of the moving-consistency check (epipolar distance over %.2f "
-      "px). With at least %d moving points on the person mask, every person region is removed, "
+      "inliers, %.0f moving points of the moving-consistency check (%s test: distance over %.2f "
+      "px; the homography's prediction decided in %u frames, the epipolar line in the others). "
+      "With at least %d moving points on the person mask, every person region is removed, "
       "expanded by a %dx%d mean filter over %.2f.",
       summary.frames, summary.segmentation.c_str(), summary.precision.c_str(), summary.tracked,
       summary.lost, summary.keyframes, summary.wall_s, summary.frames_with_dynamic_regions,
       summary.median_keypoints, summary.median_removed, summary.median_inliers,
-      summary.median_moving_points, options.moving.epipolar_threshold_px, options.min_moving_points,
-      options.expansion.kernel_w, options.expansion.kernel_h,
+      summary.median_moving_points, motion_test_name(options.moving.test),
+      options.moving.moving_threshold_px, summary.frames_tested_by_homography,
+      options.min_moving_points, options.expansion.kernel_w, options.expansion.kernel_h,
       static_cast<double>(options.expansion.beta));
   report.paragraph(line);
   if (options.moving_memory_frames > 0) {

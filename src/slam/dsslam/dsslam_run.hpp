@@ -39,9 +39,9 @@ struct DsslamRunOptions {
   MovingCheckOptions moving;
   int min_moving_points = 2;  // moving points on people that make the person mask dynamic
   // People seen moving stay dynamic for this many frames after the last frame whose check saw
-  // them move; 0: each frame's own check decides (DS-SLAM's rule). The epipolar check cannot see
-  // motion along the epipolar lines (a walker crossing the view of a still or sideways-moving
-  // camera), so it misses walkers in some frames.
+  // them move; 0: each frame's own check decides (DS-SLAM's rule). The check misses walkers in
+  // some frames: the epipolar test those moving along their epipolar lines, either test those
+  // with too few tracked corners.
   std::uint32_t moving_memory_frames = 0;
   dynfilter::DynamicFilterConfig expansion;  // eq. 4-5's mean filter and threshold
   bool dense = false;
@@ -60,6 +60,7 @@ struct DsslamRunSummary {
   double median_keypoints = 0, median_removed = 0, median_inliers = 0;
   double median_moving_points = 0;
   std::uint32_t frames_with_dynamic_regions = 0;
+  std::uint32_t frames_tested_by_homography = 0;  // the moving-consistency check's model was H
   // Where the dataset has person masks (ground truth, whatever the segmentation): the frames
   // whose pose rests on people, that is with more than a quarter of the inliers on a person.
   bool has_person_masks = false;

@@ -1,6 +1,8 @@
 #include "slam/dsslam/moving_consistency.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -29,7 +31,61 @@ bool inside(const cv::Point2f& p, const cv::Size& size, int border) {
   return p.x >= b && p.y >= b && p.x < size.width - b && p.y < size.height - b;
 }
 
+void require_equal_lengths(const std::vector<cv::Point2f>& previous,
+                           const std::vector<cv::Point2f>& current) {
+  if (previous.size() != current.size()) {
+    throw Error("moving-consistency check: " + std::to_string(previous.size()) +
+                " previous points but " + std::to_string(current.size()) + " current ones");
+  }
+}
+
+template <typename Distance>
+std::vector<std::uint8_t> classify_by(const Distance& distance,
+                                      const std::vector<cv::Point2f>& previous,
+                                      const std::vector<cv::Point2f>& current, double threshold_px,
+                                      std::vector<double>* distances) {
+  require_equal_lengths(previous, current);
+  std::vector<std::uint8_t> moving(previous.size(), 0);
+  if (distances) {
+    distances->assign(previous.size(), 0.0);
+  }
+  for (std::size_t i = 0; i < previous.size(); ++i) {
+    const double d = distance(previous[i], current[i]);
+    moving[i] = d > threshold_px;
+    if (distances) {
+      (*distances)[i] = d;
+    }
+  }
+  return moving;
+}
+
 }  // namespace
+
+MotionTest parse_motion_test(const std::string& name) {
+  if (name == "auto") {
+    return MotionTest::Auto;
+  }
+  if (name == "epipolar") {
+    return MotionTest::Epipolar;
+  }
+  throw Error("--moving-test " + name + ": unknown test (auto, epipolar)");
+}
+
+const char* motion_test_name(MotionTest test) {
+  return test == MotionTest::Auto ? "auto" : "epipolar";
+}
+
+const char* motion_model_name(MotionModel model) {
+  switch (model) {
+    case MotionModel::Fundamental:
+      return "F";
+    case MotionModel::Homography:
+      return "H";
+    case MotionModel::None:
+      break;
+  }
+  return "-";
+}
 
 std::vector<cv::Point2f> MovingCheckResult::moving_points() const {
   std::vector<cv::Point2f> out;
@@ -51,26 +107,74 @@ double epipolar_distance(const cv::Matx33d& F, const cv::Point2f& previous,
   return std::abs(line[0] * current.x + line[1] * current.y + line[2]) / norm;
 }
 
+double transfer_distance(const cv::Matx33d& H, const cv::Point2f& previous,
+                         const cv::Point2f& current) {
+  const cv::Vec3d p = H * cv::Vec3d(previous.x, previous.y, 1.0);
+  if (!(std::abs(p[2]) > 0)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return std::hypot(p[0] / p[2] - current.x, p[1] / p[2] - current.y);
+}
+
 std::vector<std::uint8_t> classify_moving(const cv::Matx33d& fundamental,
                                           const std::vector<cv::Point2f>& previous,
                                           const std::vector<cv::Point2f>& current,
                                           double threshold_px, std::vector<double>* distances) {
-  if (previous.size() != current.size()) {
-    throw Error("moving-consistency check: " + std::to_string(previous.size()) +
-                " previous points but " + std::to_string(current.size()) + " current ones");
+  return classify_by([&](const cv::Point2f& p,
+                         const cv::Point2f& q) { return epipolar_distance(fundamental, p, q); },
+                     previous, current, threshold_px, distances);
+}
+
+std::vector<std::uint8_t> classify_moving_by_homography(const cv::Matx33d& homography,
+                                                        const std::vector<cv::Point2f>& previous,
+                                                        const std::vector<cv::Point2f>& current,
+                                                        double threshold_px,
+                                                        std::vector<double>* distances) {
+  return classify_by([&](const cv::Point2f& p,
+                         const cv::Point2f& q) { return transfer_distance(homography, p, q); },
+                     previous, current, threshold_px, distances);
+}
+
+void classify_pairs(MovingCheckResult& result, const MovingCheckOptions& options) {
+  require_equal_lengths(result.previous, result.current);
+  const std::size_t n = result.previous.size();
+  result.moving.assign(n, 0);
+  result.distance_px.assign(n, 0.0);
+  result.model = MotionModel::None;
+  if (n < 8) {
+    return;
   }
-  std::vector<std::uint8_t> moving(previous.size(), 0);
-  if (distances) {
-    distances->assign(previous.size(), 0.0);
+  const cv::Mat F = cv::findFundamentalMat(result.previous, result.current, cv::FM_RANSAC,
+                                           options.ransac_threshold_px, options.ransac_confidence);
+  if (F.rows == 3 && F.cols == 3) {
+    result.has_fundamental = true;
+    F.convertTo(cv::Mat(3, 3, CV_64F, result.fundamental.val), CV_64F);
   }
-  for (std::size_t i = 0; i < previous.size(); ++i) {
-    const double d = epipolar_distance(fundamental, previous[i], current[i]);
-    moving[i] = d > threshold_px;
-    if (distances) {
-      (*distances)[i] = d;
+  if (options.test == MotionTest::Auto) {
+    const cv::Mat H = cv::findHomography(result.previous, result.current, cv::RANSAC,
+                                         options.homography_ransac_px);
+    if (H.rows == 3 && H.cols == 3) {
+      result.has_homography = true;
+      H.convertTo(cv::Mat(3, 3, CV_64F, result.homography.val), CV_64F);
+      std::vector<double> distances;
+      const std::vector<std::uint8_t> moving =
+          classify_moving_by_homography(result.homography, result.previous, result.current,
+                                        options.moving_threshold_px, &distances);
+      const auto within = static_cast<double>(std::count(moving.begin(), moving.end(), 0));
+      result.homography_support = within / static_cast<double>(n);
+      if (result.homography_support >= options.homography_majority) {
+        result.model = MotionModel::Homography;
+        result.moving = moving;
+        result.distance_px = std::move(distances);
+        return;
+      }
     }
   }
-  return moving;
+  if (result.has_fundamental) {
+    result.model = MotionModel::Fundamental;
+    result.moving = classify_moving(result.fundamental, result.previous, result.current,
+                                    options.moving_threshold_px, &result.distance_px);
+  }
 }
 
 MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
@@ -107,20 +211,7 @@ MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
     result.previous.push_back(corners[i]);
     result.current.push_back(tracked[i]);
   }
-  result.moving.assign(result.previous.size(), 0);
-  result.epipolar_distance_px.assign(result.previous.size(), 0.0);
-  if (result.previous.size() < 8) {
-    return result;
-  }
-  const cv::Mat F = cv::findFundamentalMat(result.previous, result.current, cv::FM_RANSAC,
-                                           options.ransac_threshold_px, options.ransac_confidence);
-  if (F.rows != 3 || F.cols != 3) {
-    return result;
-  }
-  result.has_fundamental = true;
-  F.convertTo(cv::Mat(3, 3, CV_64F, result.fundamental.val), CV_64F);
-  result.moving = classify_moving(result.fundamental, result.previous, result.current,
-                                  options.epipolar_threshold_px, &result.epipolar_distance_px);
+  classify_pairs(result, options);
   return result;
 }
 

@@ -93,12 +93,21 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   EXPECT_EQ(rows.size(), 31u);
   EXPECT_NE(rows.front().find("overlap_ms"), std::string::npos);
 
-  // With a memory of M frames, people stay dynamic up to M frames after the check saw them move:
-  // every frame dynamic without the memory still is, and every frame dynamic with it has one
-  // dynamic without it at most M frames before.
+  // A still camera: the homography decides, and the walkers are dynamic in every checked frame.
+  EXPECT_EQ(oracle.frames_tested_by_homography, 29u);
+  EXPECT_EQ(oracle.frames_with_dynamic_regions, 29u);
+
+  // DS-SLAM's epipolar test misses the walkers in some frames. With a memory of M frames, people
+  // stay dynamic up to M frames after the check saw them move: every frame dynamic without the
+  // memory still is, and every frame dynamic with it has one dynamic without it at most M frames
+  // before.
+  o.moving.test = slam::dsslam::MotionTest::Epipolar;
+  const auto epipolar = slam::dsslam::run_dsslam(dataset, o, dir / "epipolar", &test::context());
+  EXPECT_EQ(epipolar.frames_tested_by_homography, 0u);
+  EXPECT_LT(epipolar.frames_with_dynamic_regions, oracle.frames_with_dynamic_regions);
   o.moving_memory_frames = 5;
   const auto remembered = slam::dsslam::run_dsslam(dataset, o, dir / "memory", &test::context());
-  const std::vector<int> without = dynamic_regions_per_frame(dir / "oracle" / "timings.csv");
+  const std::vector<int> without = dynamic_regions_per_frame(dir / "epipolar" / "timings.csv");
   const std::vector<int> with = dynamic_regions_per_frame(dir / "memory" / "timings.csv");
   ASSERT_EQ(without.size(), 30u);
   ASSERT_EQ(with.size(), 30u);
@@ -114,7 +123,7 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
       EXPECT_TRUE(seen) << "frame " << i;
     }
   }
-  EXPECT_GT(remembered.frames_with_dynamic_regions, oracle.frames_with_dynamic_regions);
+  EXPECT_GT(remembered.frames_with_dynamic_regions, epipolar.frames_with_dynamic_regions);
 }
 
 TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask) {

@@ -1,7 +1,9 @@
 // DS-SLAM's moving-consistency check: the epipolar distance and the moving flags against an
 // independent construction (the epipolar line as the projection of the first view's ray) on
-// correspondences from a known two-view geometry, and the whole check (corners, flow, F by
-// RANSAC) on a rendered walking pair, where the moving points lie on the people.
+// correspondences from a known two-view geometry; the homography's transfer distance against the
+// rotated ray; the choice between the two on a still camera (where the fundamental matrix lets
+// walkers through) and on one with parallax; and the whole check (corners, flow, F by RANSAC) on
+// a rendered walking pair, where the moving points lie on the people.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -23,7 +25,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using slam::dsslam::classify_moving;
+using slam::dsslam::classify_pairs;
 using slam::dsslam::epipolar_distance;
+using slam::dsslam::MotionModel;
+using slam::dsslam::MotionTest;
+using slam::dsslam::MovingCheckOptions;
+using slam::dsslam::MovingCheckResult;
+using slam::dsslam::transfer_distance;
 
 struct TwoViews {
   Eigen::Matrix3d K;
@@ -137,6 +145,140 @@ TEST(MovingConsistency, PointsOnAMovingObjectAreFlaggedStaticOnesAreNot) {
   }
 }
 
+cv::Point2f to_cv(const Eigen::Vector2d& p) {
+  return {static_cast<float>(p.x()), static_cast<float>(p.y())};
+}
+
+TEST(MovingConsistency, TransferDistanceMatchesTheRotatedRay) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    TwoViews v = random_views(rng);
+    v.t.setZero();  // a turning camera: H = K R K^-1 maps every point, whatever its depth
+    const Eigen::Matrix3d H = v.K * v.R * v.K.inverse();
+    cv::Matx33d h;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        h(r, c) = H(r, c);
+      }
+    }
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Vector3d x1(1.5 * u(rng), 1.0 * u(rng), 2.5 + 1.5 * u(rng));
+      const Eigen::Vector2d p = v.project1(x1), seen = v.project2(x1);
+      const Eigen::Vector2d q = seen + Eigen::Vector2d(3 * u(rng), 3 * u(rng));
+      const double expected = (q - seen).norm();
+      EXPECT_NEAR(transfer_distance(h, to_cv(p), to_cv(q)), expected, 1e-3) << trial << " " << k;
+    }
+  }
+}
+
+// A still camera watching a walker: the static points keep their pixels (and some noise), the
+// walker's move 3 px along one direction. Every F = [e]x with e at infinity along that direction
+// explains both, so the epipolar test lets the walker through; the homography (the identity)
+// does not.
+struct StillCameraPairs {
+  MovingCheckResult pairs;
+  std::vector<bool> on_walker;
+};
+
+StillCameraPairs still_camera_with_a_walker(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  StillCameraPairs out;
+  const double angle = 3.14159 * u(rng);
+  const Eigen::Vector2d step(3 * std::cos(angle), 3 * std::sin(angle));
+  for (int k = 0; k < 240; ++k) {
+    const bool walker = k % 5 == 0;
+    const Eigen::Vector2d p(320 + 300 * u(rng), 240 + 220 * u(rng));
+    const Eigen::Vector2d q =
+        p + (walker ? step : Eigen::Vector2d::Zero()) + Eigen::Vector2d(noise(rng), noise(rng));
+    out.pairs.previous.push_back(to_cv(p));
+    out.pairs.current.push_back(to_cv(q));
+    out.on_walker.push_back(walker);
+  }
+  return out;
+}
+
+TEST(MovingConsistency, AStillCamerasWalkerIsCaughtByTheHomography) {
+  std::mt19937 rng(14);
+  for (int trial = 0; trial < 5; ++trial) {
+    StillCameraPairs scene = still_camera_with_a_walker(rng);
+    classify_pairs(scene.pairs);
+    ASSERT_EQ(scene.pairs.model, MotionModel::Homography);
+    EXPECT_GT(scene.pairs.homography_support, 0.75);
+    for (std::size_t k = 0; k < scene.on_walker.size(); ++k) {
+      EXPECT_EQ(static_cast<bool>(scene.pairs.moving[k]), scene.on_walker[k]) << trial << " " << k;
+      const cv::Point2f flow = scene.pairs.current[k] - scene.pairs.previous[k];
+      EXPECT_NEAR(scene.pairs.distance_px[k], std::hypot(flow.x, flow.y), 0.2) << trial << " " << k;
+    }
+  }
+}
+
+TEST(MovingConsistency, AStillCamerasWalkerFitsAnEpipolarGeometry) {
+  // Why the homography is needed: with the epipole at infinity along the walker's step, F = [e]x
+  // puts every pair, walker or not, on its epipolar line, so the epipolar test sees nothing move.
+  std::mt19937 rng(16);
+  const StillCameraPairs scene = still_camera_with_a_walker(rng);
+  cv::Point2f step;
+  for (std::size_t k = 0; k < scene.on_walker.size(); ++k) {
+    if (scene.on_walker[k]) {
+      step = scene.pairs.current[k] - scene.pairs.previous[k];
+      break;
+    }
+  }
+  const cv::Matx33d F(0, 0, step.y, 0, 0, -step.x, -step.y, step.x, 0);  // [(step, 0)]x
+  std::vector<double> distances;
+  const auto moving =
+      classify_moving(F, scene.pairs.previous, scene.pairs.current, 1.0, &distances);
+  for (std::size_t k = 0; k < moving.size(); ++k) {
+    EXPECT_FALSE(moving[k]) << k << " at " << distances[k] << " px";
+  }
+  MovingCheckResult epipolar = scene.pairs;
+  MovingCheckOptions options;
+  options.test = MotionTest::Epipolar;
+  classify_pairs(epipolar, options);
+  EXPECT_EQ(epipolar.model, MotionModel::Fundamental);
+  EXPECT_FALSE(epipolar.has_homography);
+}
+
+TEST(MovingConsistency, ParallaxKeepsTheEpipolarTest) {
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    TwoViews v = random_views(rng);
+    v.t =
+        Eigen::Vector3d(0.15, 0.05 * u(rng), 0.05 * u(rng));  // 15 cm at 1-4 m: many px of parallax
+    MovingCheckResult pairs;
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d x1(1.5 * u(rng), 1.0 * u(rng), 2.5 + 1.5 * u(rng));
+      pairs.previous.push_back(to_cv(v.project1(x1)));
+      pairs.current.push_back(to_cv(v.project2(x1)));
+    }
+    classify_pairs(pairs);
+    ASSERT_EQ(pairs.model, MotionModel::Fundamental) << pairs.homography_support;
+    EXPECT_LT(pairs.homography_support, 0.5);
+    std::vector<double> expected;
+    classify_moving(v.fundamental(), pairs.previous, pairs.current, 1.0, &expected);
+    for (std::size_t k = 0; k < pairs.moving.size(); ++k) {
+      EXPECT_FALSE(pairs.moving[k]) << k << " at " << pairs.distance_px[k] << " px";
+      EXPECT_LT(expected[k], 0.01);
+    }
+  }
+}
+
+TEST(MovingConsistency, FewerThanEightPairsAreNotChecked) {
+  MovingCheckResult pairs;
+  for (int k = 0; k < 7; ++k) {
+    pairs.previous.emplace_back(10.0f * k, 5.0f * k);
+    pairs.current.emplace_back(10.0f * k + 3, 5.0f * k);
+  }
+  classify_pairs(pairs);
+  EXPECT_FALSE(pairs.checked());
+  EXPECT_EQ(pairs.moving, std::vector<std::uint8_t>(7, 0));
+  pairs.current.pop_back();
+  EXPECT_THROW(classify_pairs(pairs), Error);
+}
+
 TEST(MovingConsistency, DifferentLengthsAreAnError) {
   EXPECT_THROW(classify_moving(cv::Matx33d::eye(), {{1, 2}}, {}, 1.0, nullptr), Error);
 }
@@ -160,7 +302,7 @@ TEST(MovingConsistency, MovingPointsOfARenderedPairLieOnThePeople) {
     cv::cvtColor(a.rgb, ga, cv::COLOR_BGR2GRAY);
     cv::cvtColor(b.rgb, gb, cv::COLOR_BGR2GRAY);
     const auto r = slam::dsslam::moving_consistency_check(ga, gb);
-    ASSERT_TRUE(r.has_fundamental);
+    ASSERT_TRUE(r.checked());
     EXPECT_GT(r.corners, 100u);
     cv::Mat people;  // a few pixels round the people: flow at their outline counts as theirs
     cv::dilate(b.mask, people, cv::Mat::ones(7, 7, CV_8U));
