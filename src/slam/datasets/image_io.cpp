@@ -8,9 +8,40 @@
 #include "util/files.hpp"
 
 namespace vkslam::slam {
+namespace {
+
+std::uint32_t big_endian_u32(const std::uint8_t* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
+// The PNG without its iCCP chunks. vkslam takes every image as sRGB, and libpng prints a warning
+// on stderr for each profile it finds wrong (python3-skimage's astronaut.png has one). A chunk
+// is its 4-byte length, 4-byte type, data and 4-byte CRC; a walk that runs off the end leaves the
+// bytes as they are, for the decoder to refuse.
+std::vector<std::uint8_t> without_colour_profiles(const std::vector<std::uint8_t>& png) {
+  std::vector<std::uint8_t> out(png.begin(), png.begin() + 8);
+  std::size_t at = 8;
+  while (at + 12 <= png.size()) {
+    const std::size_t length = big_endian_u32(png.data() + at);
+    if (length > png.size() - at - 12) {
+      return png;
+    }
+    const std::size_t end = at + 12 + length;
+    if (!std::equal(png.begin() + static_cast<std::ptrdiff_t>(at) + 4,
+                    png.begin() + static_cast<std::ptrdiff_t>(at) + 8, "iCCP")) {
+      out.insert(out.end(), png.begin() + static_cast<std::ptrdiff_t>(at),
+                 png.begin() + static_cast<std::ptrdiff_t>(end));
+    }
+    at = end;
+  }
+  return at == png.size() ? out : png;
+}
+
+}  // namespace
 
 cv::Mat read_image(const std::filesystem::path& path, int flags) {
-  const std::vector<std::uint8_t> bytes = util::read_file(path);
+  std::vector<std::uint8_t> bytes = util::read_file(path);
   // A PNG ends with its IEND chunk. Checking first gives a clearer message for a truncated file,
   // and keeps libpng from printing its own complaint on stderr.
   static constexpr std::uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
@@ -19,6 +50,9 @@ cv::Mat read_image(const std::filesystem::path& path, int flags) {
   if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin()) &&
       (bytes.size() < 8 + 12 || !std::equal(kPngEnd, kPngEnd + 12, bytes.end() - 12))) {
     throw Error(path.string() + ": not a readable image (truncated PNG: no IEND chunk at the end)");
+  }
+  if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin())) {
+    bytes = without_colour_profiles(bytes);
   }
   cv::Mat image;
   if (!bytes.empty()) {

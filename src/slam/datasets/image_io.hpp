@@ -6,8 +6,8 @@
 
 namespace vkslam::slam {
 
-// Decodes an image file with cv::imdecode `flags`. Throws vkslam::Error naming the file if it is
-// missing or not a decodable image.
+// Decodes an image file with cv::imdecode `flags`, a PNG without its colour profiles (images are
+// taken as sRGB). Throws vkslam::Error naming the file if it is missing or not a decodable image.
 cv::Mat read_image(const std::filesystem::path& path, int flags);
 
 // Encodes `image` as PNG and writes it atomically.
