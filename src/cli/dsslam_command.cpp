@@ -45,6 +45,7 @@ int run(DsslamOptions& o) {
                       {"wall_s", s.wall_s},
                       {"frames_with_dynamic_regions", s.frames_with_dynamic_regions},
                       {"frames_tested_by_homography", s.frames_tested_by_homography},
+                      {"frames_tested_by_fundamental", s.frames_tested_by_fundamental},
                       {"median_keypoints", s.median_keypoints},
                       {"median_removed", s.median_removed},
                       {"median_ms",

@@ -341,6 +341,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       ++summary.frames_with_dynamic_regions;
     }
     summary.frames_tested_by_homography += row.moving_model == MotionModel::Homography;
+    summary.frames_tested_by_fundamental += row.moving_model == MotionModel::Fundamental;
     estimate.push_back({frame.timestamp, r.world_from_camera});
     if (frame.T_world_camera) {
       truth.push_back({frame.timestamp, *frame.T_world_camera});
@@ -368,8 +369,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   csv << "frame,timestamp,moving_check_ms,extract_ms,wait_ms,removal_ms,match_ms,ransac_ms,"
          "track_ms,segment_start_ms,segment_end_ms,segment_ms,segment_gpu_ms,overlap_ms,"
          "expansion_gpu_ms,frame_ms,corners,tracked_points,moving_model,moving_points,regions,"
-         "dynamic_regions,"
-         "keypoints,removed,with_depth,inliers,inliers_on_people,tracked,keyframe\n";
+         "dynamic_regions,keypoints,removed,with_depth,inliers,inliers_on_people,tracked,"
+         "keyframe\n";
   std::map<std::string, std::vector<double>> series;
   for (const FrameRow& w : rows) {
     csv << w.frame << "," << timestamp_name(w.timestamp) << "," << number(w.moving_check_ms) << ","
@@ -473,7 +474,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       "%u frames, segmentation %s (precision %s); tracked %u, lost %u, %u keyframes; %.1f s wall. "
       "Dynamic person regions in %u frames. Median per frame: %.0f keypoints, %.0f removed, %.0f "
       "inliers, %.0f moving points of the moving-consistency check (%s test: distance over %.2f "
-      "px; the homography's prediction decided in %u frames, the epipolar line in the others). "
+      "px; the homography's prediction decided in %u frames, the epipolar line in %u). "
       "With at least %d moving points on the person mask, every person region is removed, "
       "expanded by a %dx%d mean filter over %.2f.",
       summary.frames, summary.segmentation.c_str(), summary.precision.c_str(), summary.tracked,
@@ -481,8 +482,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       summary.median_keypoints, summary.median_removed, summary.median_inliers,
       summary.median_moving_points, motion_test_name(options.moving.test),
       options.moving.moving_threshold_px, summary.frames_tested_by_homography,
-      options.min_moving_points, options.expansion.kernel_w, options.expansion.kernel_h,
-      static_cast<double>(options.expansion.beta));
+      summary.frames_tested_by_fundamental, options.min_moving_points, options.expansion.kernel_w,
+      options.expansion.kernel_h, static_cast<double>(options.expansion.beta));
   report.paragraph(line);
   if (options.moving_memory_frames > 0) {
     std::snprintf(line, sizeof(line),

@@ -60,7 +60,8 @@ struct DsslamRunSummary {
   double median_keypoints = 0, median_removed = 0, median_inliers = 0;
   double median_moving_points = 0;
   std::uint32_t frames_with_dynamic_regions = 0;
-  std::uint32_t frames_tested_by_homography = 0;  // the moving-consistency check's model was H
+  // The frames whose moving-consistency check decided by the homography, and by the epipolar lines.
+  std::uint32_t frames_tested_by_homography = 0, frames_tested_by_fundamental = 0;
   // Where the dataset has person masks (ground truth, whatever the segmentation): the frames
   // whose pose rests on people, that is with more than a quarter of the inliers on a person.
   bool has_person_masks = false;

@@ -12,7 +12,10 @@
 // homography by RANSAC, and where it maps most pairs to within the threshold (no parallax to
 // speak of), a pair's distance from the homography's prediction decides instead (the model
 // selection ORB-SLAM makes between H and F, here by the share of pairs the homography explains).
-// `MotionTest::Epipolar` keeps DS-SLAM's rule.
+// `MotionTest::Epipolar` keeps DS-SLAM's rule. The homography also flags the static points whose
+// parallax exceeds the threshold (some 8% of them with a hand-held camera at 30 fps, 3% with a
+// still one). Only moving points on people count, so what that costs is the features of someone
+// sitting still before a moving camera.
 //
 // It runs on the host with OpenCV: a few hundred points per frame are far too little work to pay
 // for a dispatch and the readback on a GPU, and on lavapipe the "GPU" is these same CPU cores.

@@ -104,6 +104,7 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   o.moving.test = slam::dsslam::MotionTest::Epipolar;
   const auto epipolar = slam::dsslam::run_dsslam(dataset, o, dir / "epipolar", &test::context());
   EXPECT_EQ(epipolar.frames_tested_by_homography, 0u);
+  EXPECT_EQ(epipolar.frames_tested_by_fundamental, 29u);
   EXPECT_LT(epipolar.frames_with_dynamic_regions, oracle.frames_with_dynamic_regions);
   o.moving_memory_frames = 5;
   const auto remembered = slam::dsslam::run_dsslam(dataset, o, dir / "memory", &test::context());
