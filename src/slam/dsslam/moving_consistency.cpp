@@ -141,6 +141,8 @@ void classify_pairs(MovingCheckResult& result, const MovingCheckOptions& options
   result.moving.assign(n, 0);
   result.distance_px.assign(n, 0.0);
   result.model = MotionModel::None;
+  result.has_fundamental = result.has_homography = false;
+  result.homography_support = 0;
   if (n < 8) {
     return;
   }
