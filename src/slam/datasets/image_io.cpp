@@ -15,27 +15,25 @@ std::uint32_t big_endian_u32(const std::uint8_t* p) {
          std::uint32_t{p[3]};
 }
 
-// The PNG without its iCCP chunks. vkslam takes every image as sRGB, and libpng prints a warning
-// on stderr for each profile it finds wrong (python3-skimage's astronaut.png has one). A chunk
-// is its 4-byte length, 4-byte type, data and 4-byte CRC; a walk that runs off the end leaves the
-// bytes as they are, for the decoder to refuse.
-std::vector<std::uint8_t> without_colour_profiles(const std::vector<std::uint8_t>& png) {
-  std::vector<std::uint8_t> out(png.begin(), png.begin() + 8);
+// Drops a PNG's iCCP chunks in place. vkslam takes every image as sRGB, and libpng prints a
+// warning on stderr for each profile it finds wrong (python3-skimage's astronaut.png has one). A
+// chunk is its 4-byte length, 4-byte type, data and 4-byte CRC; the walk stops at a chunk that
+// runs off the end, and leaves it for the decoder to refuse.
+void drop_colour_profiles(std::vector<std::uint8_t>& png) {
+  static constexpr std::uint8_t kProfile[4] = {'i', 'C', 'C', 'P'};
   std::size_t at = 8;
   while (at + 12 <= png.size()) {
     const std::size_t length = big_endian_u32(png.data() + at);
     if (length > png.size() - at - 12) {
-      return png;
+      return;
     }
-    const std::size_t end = at + 12 + length;
-    if (!std::equal(png.begin() + static_cast<std::ptrdiff_t>(at) + 4,
-                    png.begin() + static_cast<std::ptrdiff_t>(at) + 8, "iCCP")) {
-      out.insert(out.end(), png.begin() + static_cast<std::ptrdiff_t>(at),
-                 png.begin() + static_cast<std::ptrdiff_t>(end));
+    const auto chunk = png.begin() + static_cast<std::ptrdiff_t>(at);
+    if (std::equal(kProfile, kProfile + 4, chunk + 4)) {
+      png.erase(chunk, chunk + static_cast<std::ptrdiff_t>(12 + length));
+    } else {
+      at += 12 + length;
     }
-    at = end;
   }
-  return at == png.size() ? out : png;
 }
 
 }  // namespace
@@ -47,12 +45,12 @@ cv::Mat read_image(const std::filesystem::path& path, int flags) {
   static constexpr std::uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   static constexpr std::uint8_t kPngEnd[12] = {0,   0,   0,    0,    'I',  'E',
                                                'N', 'D', 0xae, 0x42, 0x60, 0x82};
-  if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin()) &&
-      (bytes.size() < 8 + 12 || !std::equal(kPngEnd, kPngEnd + 12, bytes.end() - 12))) {
+  const bool png = bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin());
+  if (png && (bytes.size() < 8 + 12 || !std::equal(kPngEnd, kPngEnd + 12, bytes.end() - 12))) {
     throw Error(path.string() + ": not a readable image (truncated PNG: no IEND chunk at the end)");
   }
-  if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin())) {
-    bytes = without_colour_profiles(bytes);
+  if (png) {
+    drop_colour_profiles(bytes);
   }
   cv::Mat image;
   if (!bytes.empty()) {
