@@ -146,33 +146,32 @@ void classify_pairs(MovingCheckResult& result, const MovingCheckOptions& options
   if (n < 8) {
     return;
   }
-  const cv::Mat F = cv::findFundamentalMat(result.previous, result.current, cv::FM_RANSAC,
-                                           options.ransac_threshold_px, options.ransac_confidence);
-  if (F.rows == 3 && F.cols == 3) {
-    result.has_fundamental = true;
-    F.convertTo(cv::Mat(3, 3, CV_64F, result.fundamental.val), CV_64F);
-  }
   if (options.test == MotionTest::Auto) {
     const cv::Mat H = cv::findHomography(result.previous, result.current, cv::RANSAC,
                                          options.homography_ransac_px);
     if (H.rows == 3 && H.cols == 3) {
       result.has_homography = true;
       H.convertTo(cv::Mat(3, 3, CV_64F, result.homography.val), CV_64F);
-      std::vector<double> distances;
-      const std::vector<std::uint8_t> moving =
+      result.moving =
           classify_moving_by_homography(result.homography, result.previous, result.current,
-                                        options.moving_threshold_px, &distances);
-      const auto within = static_cast<double>(std::count(moving.begin(), moving.end(), 0));
+                                        options.moving_threshold_px, &result.distance_px);
+      const auto within =
+          static_cast<double>(std::count(result.moving.begin(), result.moving.end(), 0));
       result.homography_support = within / static_cast<double>(n);
       if (result.homography_support >= options.homography_majority) {
         result.model = MotionModel::Homography;
-        result.moving = moving;
-        result.distance_px = std::move(distances);
         return;
       }
+      result.moving.assign(n, 0);
+      result.distance_px.assign(n, 0.0);
     }
   }
-  if (result.has_fundamental) {
+  // The fundamental matrix's RANSAC only where the homography did not decide.
+  const cv::Mat F = cv::findFundamentalMat(result.previous, result.current, cv::FM_RANSAC,
+                                           options.ransac_threshold_px, options.ransac_confidence);
+  if (F.rows == 3 && F.cols == 3) {
+    result.has_fundamental = true;
+    F.convertTo(cv::Mat(3, 3, CV_64F, result.fundamental.val), CV_64F);
     result.model = MotionModel::Fundamental;
     result.moving = classify_moving(result.fundamental, result.previous, result.current,
                                     options.moving_threshold_px, &result.distance_px);

@@ -63,8 +63,9 @@ struct MovingCheckResult {
   std::vector<double> distance_px;
   std::vector<std::uint8_t> moving;  // per pair
   MotionModel model = MotionModel::None;
-  bool has_fundamental = false;  // RANSAC found one (needs 8 pairs)
-  bool has_homography = false;   // with MotionTest::Auto
+  // RANSAC found one (needs 8 pairs). F is fitted only where the homography did not decide.
+  bool has_fundamental = false;
+  bool has_homography = false;  // with MotionTest::Auto
   cv::Matx33d fundamental = cv::Matx33d::zeros();
   cv::Matx33d homography = cv::Matx33d::zeros();
   double homography_support = 0;  // the share of pairs within the threshold of its prediction

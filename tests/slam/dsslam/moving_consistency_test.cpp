@@ -33,6 +33,16 @@ using slam::dsslam::MovingCheckOptions;
 using slam::dsslam::MovingCheckResult;
 using slam::dsslam::transfer_distance;
 
+cv::Matx33d to_matx(const Eigen::Matrix3d& m) {
+  cv::Matx33d out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      out(r, c) = m(r, c);
+    }
+  }
+  return out;
+}
+
 struct TwoViews {
   Eigen::Matrix3d K;
   Eigen::Matrix3d R;  // camera 2 from camera 1
@@ -48,14 +58,7 @@ struct TwoViews {
   cv::Matx33d fundamental() const {
     Eigen::Matrix3d tx;
     tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-    const Eigen::Matrix3d F = K.inverse().transpose() * tx * R * K.inverse();
-    cv::Matx33d out;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        out(r, c) = F(r, c);
-      }
-    }
-    return out;
+    return to_matx(K.inverse().transpose() * tx * R * K.inverse());
   }
   // The distance of q from the line through the projections of two points on pixel p's ray.
   double line_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& q) const {
@@ -155,13 +158,7 @@ TEST(MovingConsistency, TransferDistanceMatchesTheRotatedRay) {
   for (int trial = 0; trial < 20; ++trial) {
     TwoViews v = random_views(rng);
     v.t.setZero();  // a turning camera: H = K R K^-1 maps every point, whatever its depth
-    const Eigen::Matrix3d H = v.K * v.R * v.K.inverse();
-    cv::Matx33d h;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        h(r, c) = H(r, c);
-      }
-    }
+    const cv::Matx33d h = to_matx(v.K * v.R * v.K.inverse());
     for (int k = 0; k < 50; ++k) {
       const Eigen::Vector3d x1(1.5 * u(rng), 1.0 * u(rng), 2.5 + 1.5 * u(rng));
       const Eigen::Vector2d p = v.project1(x1), seen = v.project2(x1);
@@ -246,8 +243,8 @@ TEST(MovingConsistency, ParallaxKeepsTheEpipolarTest) {
   std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 5; ++trial) {
     TwoViews v = random_views(rng);
-    v.t =
-        Eigen::Vector3d(0.15, 0.05 * u(rng), 0.05 * u(rng));  // 15 cm at 1-4 m: many px of parallax
+    // 15 cm at 1-4 m: many pixels of parallax.
+    v.t = Eigen::Vector3d(0.15, 0.05 * u(rng), 0.05 * u(rng));
     MovingCheckResult pairs;
     for (int k = 0; k < 200; ++k) {
       const Eigen::Vector3d x1(1.5 * u(rng), 1.0 * u(rng), 2.5 + 1.5 * u(rng));
