@@ -27,7 +27,7 @@ void bind(py::module_& m) {
            }),
            py::arg("context"), py::arg("person_width"), py::arg("person_height"),
            py::arg("depth_width"), py::arg("depth_height"), py::kw_only(),
-           py::arg("kernel_width") = 25, py::arg("kernel_height") = 25, py::arg("beta") = 0.1f,
+           py::arg("kernel_width") = 0, py::arg("kernel_height") = 0, py::arg("beta") = 0.1f,
            py::arg("person_threshold") = 0.5f, py::arg("depth_units_per_metre") = 1000.0,
            py::keep_alive<1, 2>(),
            "Person maps of person_width x person_height, depth maps of depth_width x "

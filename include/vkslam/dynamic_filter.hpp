@@ -25,8 +25,10 @@ class DynamicFilter;
 }
 
 struct DynamicFilterParams {
-  int kernel_width = 25;   // eq. 4's mean filter, pixels, 1..255 (the seed's 25 x 25)
-  int kernel_height = 25;  // 1..255
+  // eq. 4's mean filter, pixels, 1..255; 0 scales the side to the depth width, as the seed says
+  // kw and kh should follow the resolution: its 25 x 25 at 640 px wide, 13 at 320.
+  int kernel_width = 0;
+  int kernel_height = 0;
   // beta of eq. 5, in [0, 1): removed where the window's share of person pixels exceeds it. At
   // 0.1 a straight outline grows by about 0.4 kernel_width.
   float beta = 0.1f;

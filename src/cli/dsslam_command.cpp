@@ -133,8 +133,9 @@ const Registration registration{{
           ->check(CLI::Range(0u, 100000u))
           ->capture_default_str();
       app.add_option("--expand-kernel", r.expansion.kernel_w,
-                     "The mask expansion's mean filter size (pixels, square)")
-          ->check(CLI::Range(1, 255))
+                     "The mask expansion's mean filter size (pixels, square; 0: the seed's 25 "
+                     "at 640 px wide, scaled to the image)")
+          ->check(CLI::Range(0, 255))
           ->capture_default_str();
       app.add_option("--expand-beta", r.expansion.beta,
                      "The mask expansion's threshold on the mean-filtered mask")

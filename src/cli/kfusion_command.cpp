@@ -198,8 +198,9 @@ const Registration registration{{
                      "frames)");
       auto& f = o->run.dynamic_filter;
       app.add_option("--mask-kernel", f.kernel_w,
-                     "Side of the mean filter that expands person masks, pixels (kw = kh)")
-          ->check(CLI::Range(1, 255))
+                     "Side of the mean filter that expands person masks, pixels (kw = kh; 0: the "
+                     "seed's 25 at 640 px wide, scaled to the depth map)")
+          ->check(CLI::Range(0, 255))
           ->capture_default_str()
           ->each([&f](const std::string& v) { f.kernel_h = std::stoi(v); });
       app.add_option("--mask-threshold", f.beta,

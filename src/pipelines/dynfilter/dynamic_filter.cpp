@@ -1,5 +1,6 @@
 #include "pipelines/dynfilter/dynamic_filter.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "util/error.hpp"
@@ -40,11 +41,11 @@ std::size_t pixels(MapSize size) {
 }  // namespace
 
 void check_config(const DynamicFilterConfig& config) {
-  if (config.kernel_w < 1 || config.kernel_h < 1 || config.kernel_w > kMaxKernel ||
+  if (config.kernel_w < 0 || config.kernel_h < 0 || config.kernel_w > kMaxKernel ||
       config.kernel_h > kMaxKernel) {
     throw Error("dynamic filter: mean filter " + std::to_string(config.kernel_w) + "x" +
                 std::to_string(config.kernel_h) + " is out of range (1.." +
-                std::to_string(kMaxKernel) + " a side)");
+                std::to_string(kMaxKernel) + " a side, or 0 to scale it to the depth map)");
   }
   if (!(config.beta >= 0.0f && config.beta < 1.0f)) {
     throw Error("dynamic filter: threshold beta " + std::to_string(config.beta) +
@@ -54,6 +55,19 @@ void check_config(const DynamicFilterConfig& config) {
     throw Error("dynamic filter: person threshold " + std::to_string(config.person_threshold) +
                 " must be in [0, 1)");
   }
+}
+
+int scaled_kernel_side(int depth_width) {
+  return std::max(3, 2 * (12 * depth_width / 640) + 1);
+}
+
+DynamicFilterConfig resolved(DynamicFilterConfig config, MapSize depth_size) {
+  for (int* side : {&config.kernel_w, &config.kernel_h}) {
+    if (*side == 0) {
+      *side = std::min(kMaxKernel, scaled_kernel_side(depth_size.width));
+    }
+  }
+  return config;
 }
 
 vk::KernelDesc mask_resize_desc(MapSize person_size, MapSize depth_size, float person_threshold) {
@@ -134,11 +148,12 @@ struct DynamicFilter::Impl {
 
 DynamicFilter::DynamicFilter(vk::Context& context, MapSize person_size, MapSize depth_size,
                              DynamicFilterConfig config)
-    : config_(config), person_size_(person_size), depth_size_(depth_size) {
+    : person_size_(person_size), depth_size_(depth_size) {
   check_size(person_size, "person map");
   check_size(depth_size, "depth map");
   check_config(config);
-  impl_ = std::make_unique<Impl>(context, person_size, depth_size, config);
+  config_ = resolved(config, depth_size);
+  impl_ = std::make_unique<Impl>(context, person_size, depth_size, config_);
 }
 
 DynamicFilter::~DynamicFilter() = default;

@@ -24,8 +24,10 @@
 namespace vkslam::dynfilter {
 
 struct DynamicFilterConfig {
-  int kernel_w = 25;  // kw: the mean filter's width, pixels (the seed's 25 x 25)
-  int kernel_h = 25;  // kh
+  // kw and kh: the mean filter's width and height, pixels; 0 scales the side to the depth map (see
+  // scaled_kernel_side).
+  int kernel_w = 0;
+  int kernel_h = 0;
   // beta_th of eq. 5: a pixel is removed where the window's share of target pixels exceeds it. At
   // 0.1 a straight outline grows by about 0.4 kw.
   float beta = 0.1f;
@@ -41,6 +43,13 @@ struct MapSize {
 
 // Throws vkslam::Error naming the bad setting.
 void check_config(const DynamicFilterConfig& config);
+
+// The seed uses a 25 x 25 window on 640-pixel-wide masks and says kw and kh should follow the
+// mask's resolution: the odd side whose half is 12 px per 640 px of `depth_width` (25 at 640, 13 at
+// 320), at least 3.
+int scaled_kernel_side(int depth_width);
+// `config` with each side of 0 replaced by scaled_kernel_side(depth_size.width).
+DynamicFilterConfig resolved(DynamicFilterConfig config, MapSize depth_size);
 
 // The stages' kernels (bindings in the order the shaders declare them) and their dispatch size:
 // every stage runs one invocation per depth pixel.
@@ -68,7 +77,7 @@ class DynamicFilter {
   // size; `depth_m`: CV_32FC1 at the depth size. Throws vkslam::Error on a wrong size or type.
   FilteredDepth apply(const cv::Mat& person, const cv::Mat& depth_m);
 
-  const DynamicFilterConfig& config() const { return config_; }
+  const DynamicFilterConfig& config() const { return config_; }  // resolved (see above)
   MapSize person_size() const { return person_size_; }
   MapSize depth_size() const { return depth_size_; }
   const vk::Graph& graph() const;

@@ -343,7 +343,7 @@ KfusionRunSummary run_kfusion(vk::Context& context, const Dataset& dataset,
   if (!last_filtered.empty()) {
     summary.filtered_png = viz::encode_png(last_filtered);
     summary.median_dynamic_filter_ms = util::median(filter_ms);
-    const auto& f = options.dynamic_filter;
+    const auto& f = dynamic_filter->config();
     report.section("Dynamic-object filtering");
     report.paragraph("Person masks expanded by a " + std::to_string(f.kernel_w) + "x" +
                      std::to_string(f.kernel_h) + " mean filter and a threshold of " +

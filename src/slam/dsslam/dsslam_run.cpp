@@ -482,8 +482,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       summary.median_keypoints, summary.median_removed, summary.median_inliers,
       summary.median_moving_points, motion_test_name(options.moving.test),
       options.moving.moving_threshold_px, summary.frames_tested_by_homography,
-      summary.frames_tested_by_fundamental, options.min_moving_points, options.expansion.kernel_w,
-      options.expansion.kernel_h, static_cast<double>(options.expansion.beta));
+      summary.frames_tested_by_fundamental, options.min_moving_points, expansion.config().kernel_w,
+      expansion.config().kernel_h, static_cast<double>(options.expansion.beta));
   report.paragraph(line);
   if (options.moving_memory_frames > 0) {
     std::snprintf(line, sizeof(line),

@@ -167,6 +167,44 @@ TEST(DynamicFilter, WholeFilterMatchesTheReferenceChain) {
   }
 }
 
+// The seed's 25 x 25 belongs to 640-pixel-wide masks; a side of 0 follows the depth width.
+TEST(DynamicFilter, AZeroSideIsTheSeedsWindowScaledToTheDepthWidth) {
+  EXPECT_EQ(scaled_kernel_side(640), 25);
+  EXPECT_EQ(scaled_kernel_side(672), 25);  // the seed's ZED at 672 x 376
+  EXPECT_EQ(scaled_kernel_side(320), 13);
+  EXPECT_EQ(scaled_kernel_side(160), 7);
+  EXPECT_EQ(scaled_kernel_side(1280), 49);
+  EXPECT_EQ(scaled_kernel_side(40), 3);
+  DynamicFilterConfig config;
+  config.kernel_h = 5;
+  const DynamicFilterConfig r = resolved(config, {320, 240});
+  EXPECT_EQ(r.kernel_w, 13);
+  EXPECT_EQ(r.kernel_h, 5);
+
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  const MapSize size{160, 120};
+  DynamicFilter filter(test::context(), size, size);
+  EXPECT_EQ(filter.config().kernel_w, 7);
+  EXPECT_EQ(filter.config().kernel_h, 7);
+  const auto blobs = random_blobs(size, rng);
+  cv::Mat person(size.height, size.width, CV_8UC1);
+  for (std::size_t i = 0; i < blobs.size(); ++i)
+    person.data[i] = blobs[i] > 0 ? 255 : 0;
+  auto depth_values = random_floats(pixels(size), rng, 0.5f, 4.0f);
+  const cv::Mat depth(size.height, size.width, CV_32FC1, depth_values.data());
+  const FilteredDepth got = filter.apply(person, depth);
+  const auto mask_i = reference::mask_resize(blobs, size, size, 0.5f);
+  const auto mask_f = reference::mean_filter(mask_i, size, 7, 7);
+  const auto expected = reference::apply_mask(mask_f, depth_values, 0.1f);
+  for (std::size_t i = 0; i < mask_f.size(); ++i) {
+    if (std::abs(mask_f[i] - 0.1) < 1e-6)
+      continue;  // float division may round over
+    ASSERT_EQ(got.expanded_mask.data[i], expected.expanded_mask[i]) << i;
+  }
+}
+
 TEST(DynamicFilter, RejectsWrongSizesAndSettings) {
   DynamicFilter filter(test::context(), {32, 24}, {64, 48});
   const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(1.0));
@@ -179,7 +217,9 @@ TEST(DynamicFilter, RejectsWrongSizesAndSettings) {
   }
   EXPECT_THROW(filter.apply(cv::Mat::zeros(24, 32, CV_8UC1), cv::Mat(48, 64, CV_16UC1)), Error);
   DynamicFilterConfig bad;
-  bad.kernel_w = 0;
+  bad.kernel_w = -1;
+  EXPECT_THROW(check_config(bad), Error);
+  bad.kernel_w = 256;
   EXPECT_THROW(check_config(bad), Error);
   bad = {};
   bad.beta = 1.5f;
