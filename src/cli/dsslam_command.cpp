@@ -59,6 +59,8 @@ int run(DsslamOptions& o) {
   if (s.has_person_masks) {
     j["frames_resting_on_people"] = s.frames_resting_on_people;
     j["mean_share_of_inliers_on_people"] = s.mean_share_of_inliers_on_people;
+    j["median_share_of_keypoints_on_people"] = s.median_share_of_keypoints_on_people;
+    j["median_share_of_pixels_on_people"] = s.median_share_of_pixels_on_people;
   }
   if (s.evaluation) {
     j["ate"] = stats(s.evaluation->ate);

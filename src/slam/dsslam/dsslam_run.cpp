@@ -95,7 +95,9 @@ struct FrameRow {
   std::size_t corners = 0, tracked_points = 0, moving_points = 0, regions = 0, dynamic_regions = 0,
               keypoints = 0, removed = 0, with_depth = 0, inliers = 0;
   MotionModel moving_model = MotionModel::None;
-  std::optional<std::size_t> inliers_on_people;  // ground truth, where the dataset has masks
+  std::optional<std::size_t> inliers_on_people;    // ground truth, where the dataset has masks
+  std::optional<std::size_t> keypoints_on_people;  // likewise, of all extracted
+  double person_pixels_share = 0;                  // likewise
   bool tracked = false, keyframe = false;
 };
 
@@ -121,21 +123,35 @@ cv::Mat render_from_start(vk::Context& context, const fs::path& run_dir, const I
 
 }  // namespace
 
+namespace {
+
+bool on_mask(const cv::Point2f& p, const cv::Mat& mask) {
+  const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, mask.cols - 1);
+  const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, mask.rows - 1);
+  return mask.at<std::uint8_t>(y, x) != 0;
+}
+
+}  // namespace
+
 std::size_t inliers_on_mask(const OdometryFrameResult& r, const cv::Mat& person_mask) {
   std::size_t on = 0;
   if (!r.frame) {
     return on;
   }
   for (std::size_t m = 0; m < r.matched.size() && m < r.inlier_mask.size(); ++m) {
-    if (!r.inlier_mask[m]) {
-      continue;
+    if (r.inlier_mask[m]) {
+      on += on_mask(r.frame->keypoints[static_cast<std::size_t>(r.matched[m].queryIdx)].pt,
+                    person_mask);
     }
-    const cv::Point2f p = r.frame->keypoints[static_cast<std::size_t>(r.matched[m].queryIdx)].pt;
-    const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, person_mask.cols - 1);
-    const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, person_mask.rows - 1);
-    on += person_mask.at<std::uint8_t>(y, x) != 0;
   }
   return on;
+}
+
+std::size_t keypoints_on_mask(const std::vector<cv::KeyPoint>& keypoints,
+                              const cv::Mat& person_mask) {
+  return static_cast<std::size_t>(
+      std::count_if(keypoints.begin(), keypoints.end(),
+                    [&](const cv::KeyPoint& k) { return on_mask(k.pt, person_mask); }));
 }
 
 cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint>& kept,
@@ -323,6 +339,10 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     row.keyframe = r.keyframe;
     if (!frame.mask.empty()) {
       row.inliers_on_people = r.tracked ? inliers_on_mask(r, frame.mask) : 0;
+      row.keypoints_on_people = keypoints_on_mask(frontend.last_kept(), frame.mask) +
+                                keypoints_on_mask(frontend.last_removed(), frame.mask);
+      row.person_pixels_share = static_cast<double>(cv::countNonZero(frame.mask)) /
+                                static_cast<double>(frame.mask.total());
       summary.has_person_masks = true;
     }
     if (segmented) {
@@ -369,8 +389,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   csv << "frame,timestamp,moving_check_ms,extract_ms,wait_ms,removal_ms,match_ms,ransac_ms,"
          "track_ms,segment_start_ms,segment_end_ms,segment_ms,segment_gpu_ms,overlap_ms,"
          "expansion_gpu_ms,frame_ms,corners,tracked_points,moving_model,moving_points,regions,"
-         "dynamic_regions,keypoints,removed,with_depth,inliers,inliers_on_people,tracked,"
-         "keyframe\n";
+         "dynamic_regions,keypoints,removed,with_depth,inliers,inliers_on_people,"
+         "keypoints_on_people,person_pixels,tracked,keyframe\n";
   std::map<std::string, std::vector<double>> series;
   for (const FrameRow& w : rows) {
     csv << w.frame << "," << timestamp_name(w.timestamp) << "," << number(w.moving_check_ms) << ","
@@ -383,11 +403,18 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
         << "," << w.regions << "," << w.dynamic_regions << "," << w.keypoints << "," << w.removed
         << "," << w.with_depth << "," << w.inliers << ","
         << (w.inliers_on_people ? std::to_string(*w.inliers_on_people) : std::string()) << ","
+        << (w.keypoints_on_people ? std::to_string(*w.keypoints_on_people) : std::string()) << ","
+        << (w.keypoints_on_people ? number(w.person_pixels_share) : std::string()) << ","
         << w.tracked << "," << w.keyframe << "\n";
     if (w.inliers_on_people && w.inliers > 0) {
       const double share = static_cast<double>(*w.inliers_on_people) / w.inliers;
       series["share_on_people"].push_back(share);
       summary.frames_resting_on_people += share > 0.25;
+    }
+    if (w.keypoints_on_people && w.keypoints > 0) {
+      series["keypoints_on_people"].push_back(static_cast<double>(*w.keypoints_on_people) /
+                                              static_cast<double>(w.keypoints));
+      series["person_pixels"].push_back(w.person_pixels_share);
     }
     series["moving"].push_back(w.moving_check_ms);
     series["extract"].push_back(w.extract_ms);
@@ -421,6 +448,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   summary.median_removed = med("removed");
   summary.median_moving_points = med("moving_points");
   summary.median_inliers = med("inliers");
+  summary.median_share_of_keypoints_on_people = med("keypoints_on_people");
+  summary.median_share_of_pixels_on_people = med("person_pixels");
   for (const double share : series["share_on_people"]) {
     summary.mean_share_of_inliers_on_people += share / series["share_on_people"].size();
   }
@@ -494,9 +523,12 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   }
   if (summary.has_person_masks) {
     std::snprintf(line, sizeof(line),
-                  "Against the dataset's person masks (ground truth): %.1f%% of a frame's inliers "
-                  "lie on people on average, and %u frames have more than a quarter of them "
-                  "there (their pose rests on people).",
+                  "Against the dataset's person masks (ground truth): people cover %.1f%% of a "
+                  "frame's pixels and hold %.1f%% of its keypoints (medians); %.1f%% of a frame's "
+                  "inliers lie on people on average, and %u frames have more than a quarter of "
+                  "them there (their pose rests on people).",
+                  100.0 * summary.median_share_of_pixels_on_people,
+                  100.0 * summary.median_share_of_keypoints_on_people,
                   100.0 * summary.mean_share_of_inliers_on_people,
                   summary.frames_resting_on_people);
     report.paragraph(line);

@@ -67,6 +67,9 @@ struct DsslamRunSummary {
   bool has_person_masks = false;
   std::uint32_t frames_resting_on_people = 0;
   double mean_share_of_inliers_on_people = 0;
+  // Medians over the frames of the share of the extracted keypoints, and of the pixels, that lie
+  // on people: how much of the picture, and of what tracking sees, the people are.
+  double median_share_of_keypoints_on_people = 0, median_share_of_pixels_on_people = 0;
   double median_moving_check_ms = 0, median_extract_ms = 0, median_wait_ms = 0;
   double median_removal_ms = 0, median_match_ms = 0, median_track_ms = 0;
   double median_segment_ms = 0, median_overlap_ms = 0, median_frame_ms = 0;
@@ -83,6 +86,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
 
 // How many of the pose's inliers have their keypoint in the frame on `person_mask` (non-zero).
 std::size_t inliers_on_mask(const OdometryFrameResult& r, const cv::Mat& person_mask);
+// How many of `keypoints` lie on `person_mask` (non-zero; each at its rounded pixel).
+std::size_t keypoints_on_mask(const std::vector<cv::KeyPoint>& keypoints,
+                              const cv::Mat& person_mask);
 
 // The frame with the kept features in green and the removed ones in red, the removal mask's
 // outline in yellow.

@@ -82,6 +82,11 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   EXPECT_TRUE(none.has_person_masks && oracle.has_person_masks);
   EXPECT_GT(none.frames_resting_on_people, 0u);
   EXPECT_LT(oracle.frames_resting_on_people, none.frames_resting_on_people);
+  // People are in the picture, and the none run extracts keypoints on them.
+  EXPECT_GT(none.median_share_of_pixels_on_people, 0.0);
+  EXPECT_LT(none.median_share_of_pixels_on_people, 1.0);
+  EXPECT_GT(none.median_share_of_keypoints_on_people, 0.0);
+  EXPECT_EQ(oracle.median_share_of_pixels_on_people, none.median_share_of_pixels_on_people);
   EXPECT_LT(oracle.mean_share_of_inliers_on_people, 0.5 * none.mean_share_of_inliers_on_people)
       << "none " << none.mean_share_of_inliers_on_people << " (" << none.frames_resting_on_people
       << " frames resting on people), oracle " << oracle.mean_share_of_inliers_on_people;
@@ -159,6 +164,28 @@ TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask
   r.frame = frame;
   EXPECT_GT(expected, 10u);
   EXPECT_EQ(slam::dsslam::inliers_on_mask(r, mask), expected);
+}
+
+TEST(DsslamRun, KeypointsOnMaskCountsThoseInsideTheShapesDrawn) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> x(-0.4f, 63.4f), y(-0.4f, 47.4f);
+  cv::Mat mask(48, 64, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(mask, {10, 5}, {29, 40}, cv::Scalar(255), cv::FILLED);  // x 10..29, y 5..40
+  cv::rectangle(mask, {45, 0}, {63, 10}, cv::Scalar(3), cv::FILLED);    // x 45..63, y 0..10
+  std::vector<cv::KeyPoint> keypoints;
+  std::size_t expected = 0;
+  for (int k = 0; k < 500; ++k) {
+    keypoints.emplace_back(x(rng), y(rng), 7.0f);
+    // The pixel a keypoint falls in is its coordinates rounded, clamped to the image.
+    const double px = std::clamp(std::floor(keypoints.back().pt.x + 0.5), 0.0, 63.0);
+    const double py = std::clamp(std::floor(keypoints.back().pt.y + 0.5), 0.0, 47.0);
+    expected += (px >= 10 && px <= 29 && py >= 5 && py <= 40) || (px >= 45 && py <= 10);
+  }
+  EXPECT_GT(expected, 50u);
+  EXPECT_EQ(slam::dsslam::keypoints_on_mask(keypoints, mask), expected);
+  EXPECT_EQ(slam::dsslam::keypoints_on_mask({}, mask), 0u);
 }
 
 TEST(DsslamRun, OracleWithoutMasksIsAnErrorAndWritesNothing) {
