@@ -27,7 +27,7 @@ struct Capsule {
 layout(std430, binding = 0) readonly buffer SceneBuffer {
   vec4 room_size;
   vec4 light;
-  uvec4 counts;  // box count, texture seed
+  uvec4 counts;  // box count, texture seed, clothes (0 striped, 1 patterned)
   Box boxes[];
 } scene;
 
@@ -259,7 +259,11 @@ vec3 albedo(Hit h, vec3 p) {
     } else if (part == TORSO || part == ARM) {
       vec3 shirt = 0.2 + 0.7 * hash_color(ph);
       vec3 stripe = 0.1 + 0.5 * hash_color(pcg_hash(ph));
-      c = fract(p.z / 0.08) < 0.5 ? shirt : stripe;
+      if (scene.counts.z == 1u) {  // patterned: cells 8 cm round the body and 8 cm high
+        c = patchwork(vec2(0.15 * atan(h.n.y, h.n.x), p.z), 0.08, ph, 0.1, 0.8);
+      } else {
+        c = fract(p.z / 0.08) < 0.5 ? shirt : stripe;
+      }
     } else {
       c = 0.08 + 0.35 * hash_color(pcg_hash(ph + 9u));
     }

@@ -14,6 +14,7 @@ struct TablesCommandOptions {
   std::string out;
   std::vector<std::string> sequences, methods;
   std::string moving_test = "auto";
+  std::string clothes = "striped";
   slam::dsslam::TablesOptions tables;
   bool json = false;
 };
@@ -25,6 +26,7 @@ int run(TablesCommandOptions& o) {
   o.tables.sequences = o.sequences;
   o.tables.methods = o.methods;
   o.tables.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
+  o.tables.clothes = synth::parse_clothes(o.clothes);
   o.tables.quiet = o.tables.quiet || o.json;
   const auto entries = slam::dsslam::run_dsslam_tables(o.tables, o.out);
   if (o.json) {
@@ -67,6 +69,10 @@ const Registration registration{{
           ->delimiter(',');
       app.add_option("--methods", o->methods, "Only these of none, oracle, fp32, int8")
           ->delimiter(',');
+      app.add_option("--clothes", o->clothes,
+                     "What the people wear, as vkslam synth's (striped, patterned)")
+          ->check(CLI::IsMember({"striped", "patterned"}))
+          ->capture_default_str();
       app.add_option("--moving-test", o->moving_test,
                      "The moving-consistency check's test, as vkslam dsslam's (auto, epipolar)")
           ->check(CLI::IsMember({"auto", "epipolar"}))

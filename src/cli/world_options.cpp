@@ -37,6 +37,11 @@ void WorldOptions::add_to(CLI::App& app) {
                  "across the camera's view, close to it, as in TUM fr3 walking_*)")
       ->check(CLI::IsMember({"walking", "sitting", "pacing"}))
       ->capture_default_str();
+  app.add_option("--clothes", clothes,
+                 "What the people wear: striped (bands, few corners) or patterned (a patchwork "
+                 "of 8 cm cells, corners all over, as a check shirt)")
+      ->check(CLI::IsMember({"striped", "patterned"}))
+      ->capture_default_str();
   app.add_option("--noise", noise, "Kinect-like depth noise and missing data: on or off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
@@ -52,6 +57,7 @@ synth::WorldConfig WorldOptions::resolve() const {
   synth::WorldConfig c = config;
   c.motion = synth::parse_motion(motion);
   c.people_action = synth::parse_people_action(people_action);
+  c.clothes = synth::parse_clothes(clothes);
   c.noise = noise == "on";
   const double sx = c.camera.width / 640.0;
   const double sy = c.camera.height / 480.0;

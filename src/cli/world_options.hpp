@@ -11,6 +11,7 @@ struct WorldOptions {
   synth::WorldConfig config;
   std::string motion = "handheld";
   std::string people_action = "walking";
+  std::string clothes = "striped";
   std::string noise = "on";
   double fx = 0, fy = 0, cx = -1, cy = -1;  // 0 / -1: ICL-NUIM's, scaled to the image size
 

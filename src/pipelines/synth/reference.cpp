@@ -228,8 +228,12 @@ dvec3 albedo(const Scene& scene, const Hit& h, const dvec3& p) {
     } else if (part == kTorso || part == kArm) {
       const dvec3 shirt = 0.2 + 0.7 * hash_color(ph);
       const dvec3 stripe = 0.1 + 0.5 * hash_color(pcg_hash(ph));
-      const double z = p.z / 0.08;
-      c = (z - std::floor(z)) < 0.5 ? shirt : stripe;
+      if (scene.clothes == Clothes::Patterned) {
+        c = patchwork(dvec2(0.15 * std::atan2(h.n.y, h.n.x), p.z), 0.08, ph, 0.1, 0.8);
+      } else {
+        const double z = p.z / 0.08;
+        c = (z - std::floor(z)) < 0.5 ? shirt : stripe;
+      }
     } else {
       c = 0.08 + 0.35 * hash_color(pcg_hash(ph + 9u));
     }

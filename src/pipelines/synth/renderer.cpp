@@ -56,8 +56,8 @@ std::vector<std::uint8_t> pack_scene(const Scene& scene) {
   auto push4 = [&](float a, float b, float c, float d) { words.insert(words.end(), {a, b, c, d}); };
   push4(scene.room_size.x, scene.room_size.y, scene.room_size.z, 0);
   push4(scene.light.x, scene.light.y, scene.light.z, 0);
-  std::uint32_t counts[4] = {static_cast<std::uint32_t>(scene.boxes.size()), scene.texture_seed, 0,
-                             0};
+  std::uint32_t counts[4] = {static_cast<std::uint32_t>(scene.boxes.size()), scene.texture_seed,
+                             scene.clothes == Clothes::Patterned ? 1u : 0u, 0};
   float count_words[4];
   std::memcpy(count_words, counts, sizeof(counts));
   push4(count_words[0], count_words[1], count_words[2], count_words[3]);
@@ -81,7 +81,11 @@ std::vector<GpuCapsule> pack_capsules(std::span<const Capsule> capsules) {
 }
 
 SyntheticRenderer::SyntheticRenderer(vk::Context& context, const WorldConfig& config)
-    : SyntheticRenderer(context, config, make_scene(config.seed)) {}
+    : SyntheticRenderer(context, config, [&] {
+        Scene scene = make_scene(config.seed);
+        scene.clothes = config.clothes;
+        return scene;
+      }()) {}
 
 SyntheticRenderer::SyntheticRenderer(vk::Context& context, const WorldConfig& config, Scene scene)
     : config_((check_config(config), config)),

@@ -159,6 +159,16 @@ PeopleAction parse_people_action(const std::string& name) {
   throw Error("--people-action " + name + ": unknown action (walking, sitting, pacing)");
 }
 
+Clothes parse_clothes(const std::string& name) {
+  if (name == "striped") {
+    return Clothes::Striped;
+  }
+  if (name == "patterned") {
+    return Clothes::Patterned;
+  }
+  throw Error("--clothes " + name + ": unknown clothes (striped, patterned)");
+}
+
 const char* motion_name(Motion motion) {
   switch (motion) {
     case Motion::Handheld:
@@ -185,6 +195,10 @@ const char* people_action_name(PeopleAction action) {
       return "pacing";
   }
   return "?";
+}
+
+const char* clothes_name(Clothes clothes) {
+  return clothes == Clothes::Patterned ? "patterned" : "striped";
 }
 
 Scene make_scene(std::uint32_t seed) {

@@ -21,11 +21,17 @@ enum class Motion { Handheld, Static, Xyz, Rpy, Halfsphere };
 // the camera's view close to it (1.2-1.8 m from the camera's station, behind the table for the
 // half-sphere path), so that they cover a good part of the picture as in TUM fr3 walking_*.
 enum class PeopleAction { Walking, Sitting, Pacing };
+// What the people wear on torso and arms. Striped: bands 8 cm high in two colours, which give
+// corners only where a band meets the outline. Patterned: the walls' patchwork of 8 cm cells
+// around the body, corners everywhere, as a check shirt gives a feature detector in TUM.
+enum class Clothes { Striped, Patterned };
 
 Motion parse_motion(const std::string& name);  // throws vkslam::Error naming the value
 PeopleAction parse_people_action(const std::string& name);
+Clothes parse_clothes(const std::string& name);
 const char* motion_name(Motion motion);
 const char* people_action_name(PeopleAction action);
+const char* clothes_name(Clothes clothes);
 
 struct WorldConfig {
   Camera camera;
@@ -35,6 +41,7 @@ struct WorldConfig {
   std::uint32_t people = 2;
   Motion motion = Motion::Handheld;
   PeopleAction people_action = PeopleAction::Walking;
+  Clothes clothes = Clothes::Striped;
   bool noise = true;
   double speed = 1.0;              // scales the camera's and the people's motion
   double first_timestamp = 1.0e9;  // seconds, as TUM's Unix-time stamps
@@ -75,6 +82,7 @@ struct Scene {
   glm::vec3 light;      // a point light near the ceiling
   std::vector<SceneBox> boxes;
   std::uint32_t texture_seed = 0;
+  Clothes clothes = Clothes::Striped;
 };
 
 Scene make_scene(std::uint32_t seed);

@@ -121,6 +121,7 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         world.people = 2;
         world.motion = s.motion;
         world.people_action = s.action;
+        world.clothes = options.clothes;
         world.noise = true;
         if (!options.quiet) {
           std::fprintf(stderr, "dsslam-tables: rendering %s\n", sequence_dir(s, seed).c_str());

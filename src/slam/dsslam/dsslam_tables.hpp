@@ -31,9 +31,10 @@ struct TablesOptions {
   std::uint32_t seed = 1;   // the first world's
   std::uint32_t seeds = 3;  // worlds seed, seed + 1, ...
   std::string model = "builtin:person";
-  std::vector<std::string> sequences;  // empty: all five
-  std::vector<std::string> methods;    // empty: all four
-  DsslamRunOptions run;                // segmentation and precision set per method
+  synth::Clothes clothes = synth::Clothes::Striped;  // the people's
+  std::vector<std::string> sequences;                // empty: all five
+  std::vector<std::string> methods;                  // empty: all four
+  DsslamRunOptions run;                              // segmentation and precision set per method
   bool quiet = false;
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "pipelines/synth/reference.hpp"
@@ -52,7 +54,8 @@ glm::dmat4 random_pose(std::mt19937& rng, const synth::Scene& scene) {
 TEST(SynthRenderer, RenderSceneMatchesTheCpuReference) {
   std::mt19937 rng(std::random_device{}());
   for (int trial = 0; trial < 4; ++trial) {
-    const WorldConfig config = small_world(rng() % 1000, 3, false);
+    WorldConfig config = small_world(rng() % 1000, 3, false);
+    config.clothes = trial % 2 == 0 ? synth::Clothes::Striped : synth::Clothes::Patterned;
     SyntheticRenderer renderer(test::context(), config);
     const glm::dmat4 pose = random_pose(rng, renderer.scene());
     const auto people = synth::pose_people(renderer.scene(), 3, synth::PeopleAction::Walking,
@@ -154,6 +157,41 @@ TEST(SynthRenderer, MaskCoversExactlyThePixelsWhereAPersonIsNearer) {
     frames_with_people += person_pixels > before;
   }
   EXPECT_EQ(frames_with_people, 2) << "no person was in view: the test checked too little";
+}
+
+// What the clothes are for: patterned people give a corner detector more corners than striped
+// ones on the same pixels (2.0-2.8 times as many FAST corners over 11 seeds when this was written).
+TEST(SynthRenderer, PatternedClothesHoldMoreCornersThanStripedOnes) {
+  const unsigned seed = std::random_device{}() % 1000;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  WorldConfig config = small_world(seed, 2, false);
+  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  config.people_action = synth::PeopleAction::Pacing;
+  config.motion = synth::Motion::Static;
+  std::size_t striped_corners = 0, patterned_corners = 0, person_pixels = 0;
+  for (const synth::Clothes clothes : {synth::Clothes::Striped, synth::Clothes::Patterned}) {
+    config.clothes = clothes;
+    SyntheticRenderer renderer(test::context(), config);
+    for (std::uint32_t f = 0; f < 300; f += 30) {
+      const synth::RenderedFrame frame = renderer.render(f);
+      cv::Mat gray;
+      cv::cvtColor(frame.rgb_bgr, gray, cv::COLOR_BGR2GRAY);
+      std::vector<cv::KeyPoint> corners;
+      cv::FAST(gray, corners, 20);
+      for (const cv::KeyPoint& k : corners) {
+        const bool on = frame.mask.at<std::uint8_t>(cvRound(k.pt.y), cvRound(k.pt.x)) != 0;
+        (clothes == synth::Clothes::Striped ? striped_corners : patterned_corners) += on;
+      }
+      if (clothes == synth::Clothes::Striped) {
+        person_pixels += static_cast<std::size_t>(cv::countNonZero(frame.mask));
+      }
+    }
+  }
+  ASSERT_GT(person_pixels, 10u * 320 * 240 / 20) << "the people were hardly in view";
+  std::printf("corners on people: %zu striped, %zu patterned\n", striped_corners,
+              patterned_corners);
+  EXPECT_GT(2 * patterned_corners, 3 * striped_corners)
+      << patterned_corners << " corners on patterned people, " << striped_corners << " on striped";
 }
 
 TEST(SynthRenderer, SameSeedSameFramesOtherSeedOtherFrames) {
