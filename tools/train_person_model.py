@@ -13,31 +13,45 @@ import os
 import subprocess
 import sys
 
-# (split, seed, frames, people, motion, action, speed). Test and validation seeds never occur in
-# training, so their rooms, textures and people differ from every training sequence.
+# (split, seed, frames, people, motion, action, speed, clothes). Test and validation seeds never
+# occur in training, so their rooms, textures and people differ from every training sequence.
+# Every other training sequence dresses its people in patterned clothes (vkslam synth --clothes).
+def _clothes(seed):
+    return "patterned" if seed % 2 == 1 else "striped"
+
+
 SEQUENCES = (
-    [("train", s, 70, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3))
+    [("train", s, 70, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3),
+      _clothes(s))
      for s, m in zip(range(1, 19),
                      ["handheld", "xyz", "rpy", "halfsphere", "handheld", "static"] * 3)]
     # Many short sequences: more rooms, textures and people than the first 18 long ones give.
-    + [("train", s, 24, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3))
+    + [("train", s, 24, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3),
+        _clothes(s))
        for s, m in zip(range(19, 119), ["handheld", "xyz", "rpy", "halfsphere", "static"] * 20)]
-    + [("val", 101, 40, 3, "handheld", "walking", 1.5), ("val", 102, 40, 2, "halfsphere", "walking", 1.0)]
-    + [("test", 201, 60, 3, "handheld", "walking", 1.0),
-       ("test", 202, 60, 4, "xyz", "walking", 1.5),
-       ("test", 203, 60, 2, "halfsphere", "sitting", 1.0),
-       ("test", 204, 60, 5, "rpy", "walking", 2.0)]
+    + [("val", 101, 40, 3, "handheld", "walking", 1.5, "striped"),
+       ("val", 102, 40, 2, "halfsphere", "walking", 1.0, "striped"),
+       ("val", 103, 40, 3, "xyz", "walking", 1.0, "patterned")]
+    + [("test", 201, 60, 3, "handheld", "walking", 1.0, "striped"),
+       ("test", 202, 60, 4, "xyz", "walking", 1.5, "striped"),
+       ("test", 203, 60, 2, "halfsphere", "sitting", 1.0, "striped"),
+       ("test", 204, 60, 5, "rpy", "walking", 2.0, "striped"),
+       ("test", 205, 60, 3, "handheld", "walking", 1.0, "patterned"),
+       ("test", 206, 60, 4, "xyz", "walking", 1.5, "patterned"),
+       ("test", 207, 60, 2, "halfsphere", "sitting", 1.0, "patterned"),
+       ("test", 208, 60, 5, "rpy", "walking", 2.0, "patterned")]
 )
 
 
 def render(args):
-    for split, seed, frames, people, motion, action, speed in SEQUENCES:
+    for split, seed, frames, people, motion, action, speed, clothes in SEQUENCES:
         out = os.path.join(args.data, split, f"seed{seed}")
         if os.path.isdir(out):
             continue
         cmd = [args.vkslam, "synth", "--out", out, "--frames", str(frames), "--width", str(args.width),
                "--height", str(args.height), "--seed", str(seed), "--people", str(people),
-               "--motion", motion, "--people-action", action, "--speed", str(speed), "--quiet"]
+               "--motion", motion, "--people-action", action, "--speed", str(speed),
+               "--clothes", clothes, "--quiet"]
         print(" ".join(cmd), flush=True)
         subprocess.run(cmd, check=True)
 
