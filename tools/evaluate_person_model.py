@@ -68,8 +68,9 @@ def main():
     import numpy as np
 
     test = frames(args.data, "test")
+    # Two sequences in each kind of clothes (odd training seeds wear patterned ones).
     calibration = [f for f in frames(args.data, "train")
-                   if f[0] in ("seed1", "seed5", "seed9", "seed13")][::15]
+                   if f[0] in ("seed1", "seed2", "seed5", "seed6")][::15]
     link_all(test, os.path.join(args.out, "test_rgb"))
     link_all(calibration, os.path.join(args.out, "calibration"))
     results = {"model": args.model, "frames": len(test),

@@ -28,10 +28,11 @@ SEQUENCES = (
     # Many short sequences: more rooms, textures and people than the first 18 long ones give.
     + [("train", s, 24, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3),
         _clothes(s))
-       for s, m in zip(range(19, 119), ["handheld", "xyz", "rpy", "halfsphere", "static"] * 20)]
-    + [("val", 101, 40, 3, "handheld", "walking", 1.5, "striped"),
-       ("val", 102, 40, 2, "halfsphere", "walking", 1.0, "striped"),
-       ("val", 103, 40, 3, "xyz", "walking", 1.0, "patterned")]
+       for s, m in zip(list(range(19, 119)) + list(range(301, 419)),
+                       ["handheld", "xyz", "rpy", "halfsphere", "static"] * 44)]
+    + [("val", 501, 40, 3, "handheld", "walking", 1.5, "striped"),
+       ("val", 502, 40, 2, "halfsphere", "walking", 1.0, "striped"),
+       ("val", 503, 40, 3, "xyz", "walking", 1.0, "patterned")]
     + [("test", 201, 60, 3, "handheld", "walking", 1.0, "striped"),
        ("test", 202, 60, 4, "xyz", "walking", 1.5, "striped"),
        ("test", 203, 60, 2, "halfsphere", "sitting", 1.0, "striped"),
