@@ -327,14 +327,16 @@ int run(const DemoOptions& options) {
     report.image_png(vo.matches_png, "A frame's matches to its keyframe (inliers of RANSAC)");
   }
 
-  // DS-SLAM on a short walking sequence (two people pacing close to the camera): the odometry
-  // without filtering and with the person network's masks, side by side.
+  // DS-SLAM on a short walking sequence (two people in patterned clothes pacing close to the
+  // camera, as the table's): the odometry without filtering and with the person network's masks,
+  // side by side.
   synth::WorldConfig walking = config;
   // 90 frames at 320x240 for a full demo; a small demo (the tests') keeps its own small frames.
   walking.frames = config.frames >= 30 ? 90 : 10;
   walking.people = 2;
   walking.motion = synth::Motion::Xyz;
   walking.people_action = synth::PeopleAction::Pacing;
+  walking.clothes = synth::Clothes::Patterned;
   if (config.camera.width >= 320 && config.camera.height >= 240) {
     walking.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
   }
@@ -357,16 +359,18 @@ int run(const DemoOptions& options) {
       return r.evaluation ? r.evaluation->ate.rmse_m : 0.0;
     };
     char ds_line[640];
-    std::snprintf(ds_line, sizeof(ds_line),
-                  "%u frames at %ux%u of two people pacing close to the camera (xyz motion). "
-                  "ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
-                  "moving-consistency check and the world's person masks: %.1f mm; with the "
-                  "person network's masks (run on a second queue in parallel with tracking, "
-                  "median overlap %.1f of %.1f ms): %.1f mm, median %.0f of %.0f features "
-                  "removed. Full reports: dsslam/{none,oracle,network}/report.html.",
-                  ds_net.frames, walking.camera.width, walking.camera.height, ate(ds_none) * 1000,
-                  ate(ds_oracle) * 1000, ds_net.median_overlap_ms, ds_net.median_segment_ms,
-                  ate(ds_net) * 1000, ds_net.median_removed, ds_net.median_keypoints);
+    std::snprintf(
+        ds_line, sizeof(ds_line),
+        "%u frames at %ux%u of two people in patterned clothes pacing close to the camera "
+        "(xyz motion). "
+        "ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
+        "moving-consistency check and the world's person masks: %.1f mm; with the "
+        "person network's masks (run on a second queue in parallel with tracking, "
+        "median overlap %.1f of %.1f ms): %.1f mm, median %.0f of %.0f features "
+        "removed. Full reports: dsslam/{none,oracle,network}/report.html.",
+        ds_net.frames, walking.camera.width, walking.camera.height, ate(ds_none) * 1000,
+        ate(ds_oracle) * 1000, ds_net.median_overlap_ms, ds_net.median_segment_ms,
+        ate(ds_net) * 1000, ds_net.median_removed, ds_net.median_keypoints);
     report.paragraph(ds_line);
     if (!ds_none.trajectory_png.empty() && !ds_oracle.trajectory_png.empty() &&
         !ds_net.trajectory_png.empty()) {

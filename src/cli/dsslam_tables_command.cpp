@@ -14,7 +14,7 @@ struct TablesCommandOptions {
   std::string out;
   std::vector<std::string> sequences, methods;
   std::string moving_test = "auto";
-  std::string clothes = "striped";
+  std::string clothes = "patterned";
   slam::dsslam::TablesOptions tables;
   bool json = false;
 };

@@ -1,11 +1,11 @@
 #pragma once
 // The DS-SLAM seed's Tables 4 (ATE) and 5 (translational RPE) on the synthetic world: five
 // sequences mirroring TUM fr3 walking_xyz, walking_static, walking_rpy, walking_halfsphere and
-// sitting_static (the same camera motions, two people pacing close to the camera or sitting,
-// Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering from the world's
-// ground-truth person masks (oracle), and from the person network in fp32 and int8. With more
-// than one world (seed), every statistic in Tables 4 and 5 is the median over the worlds, and a
-// table per world follows: one world's people can drag the unfiltered pose or not.
+// sitting_static (the same camera motions, two people in patterned clothes pacing close to the
+// camera or sitting, Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering
+// from the world's ground-truth person masks (oracle), and from the person network in fp32 and
+// int8. With more than one world (seed), every statistic in Tables 4 and 5 is the median over the
+// worlds, and a table per world follows: one world's people can drag the unfiltered pose or not.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -31,10 +31,11 @@ struct TablesOptions {
   std::uint32_t seed = 1;   // the first world's
   std::uint32_t seeds = 3;  // worlds seed, seed + 1, ...
   std::string model = "builtin:person";
-  synth::Clothes clothes = synth::Clothes::Striped;  // the people's
-  std::vector<std::string> sequences;                // empty: all five
-  std::vector<std::string> methods;                  // empty: all four
-  DsslamRunOptions run;                              // segmentation and precision set per method
+  // The people's: patterned, so that they hold a share of the keypoints, as TUM's walkers do.
+  synth::Clothes clothes = synth::Clothes::Patterned;
+  std::vector<std::string> sequences;  // empty: all five
+  std::vector<std::string> methods;    // empty: all four
+  DsslamRunOptions run;                // segmentation and precision set per method
   bool quiet = false;
 };
 
