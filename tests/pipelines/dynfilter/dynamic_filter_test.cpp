@@ -27,8 +27,9 @@ std::size_t pixels(MapSize s) {
 std::vector<float> random_floats(std::size_t n, std::mt19937& rng, float lo, float hi) {
   std::uniform_real_distribution<float> value(lo, hi);
   std::vector<float> v(n);
-  for (float& x : v)
+  for (float& x : v) {
     x = value(rng);
+  }
   return v;
 }
 
@@ -36,9 +37,19 @@ std::vector<float> random_floats(std::size_t n, std::mt19937& rng, float lo, flo
 std::vector<float> random_blobs(MapSize size, std::mt19937& rng) {
   cv::Mat mask = cv::Mat::zeros(size.height, size.width, CV_32FC1);
   std::uniform_int_distribution<int> x(0, size.width - 1), y(0, size.height - 1), r(3, 9);
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
     cv::circle(mask, {x(rng), y(rng)}, r(rng), cv::Scalar(1.0), -1);
+  }
   return {mask.begin<float>(), mask.end<float>()};
+}
+
+// The 0/1 map as an 8-bit mask (255 = person), as the filter takes one.
+cv::Mat as_mask(const std::vector<float>& map, MapSize size) {
+  cv::Mat mask(size.height, size.width, CV_8UC1);
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    mask.data[i] = map[i] > 0 ? 255 : 0;
+  }
+  return mask;
 }
 
 // Runs one stage kernel on `inputs` (read bindings first, then `outputs` write bindings, each
@@ -60,14 +71,18 @@ std::vector<std::vector<float>> run_stage(const vk::KernelDesc& desc, MapSize de
   vk::Graph graph(context, "stage");
   vk::Node& node = graph.dispatch(desc.shader, kernel, stage_groups(depth_size));
   std::uint32_t binding = 0;
-  for (auto& b : in)
+  for (auto& b : in) {
     node.read(binding++, b);
-  for (auto& b : out)
+  }
+  for (auto& b : out) {
     node.write(binding++, b);
+  }
   graph.run();
   std::vector<std::vector<float>> results;
-  for (auto& b : out)
+  results.reserve(out.size());
+  for (auto& b : out) {
     results.push_back(b.download_as<float>(pixels(depth_size)));
+  }
   return results;
 }
 
@@ -135,9 +150,7 @@ TEST(DynamicFilter, WholeFilterMatchesTheReferenceChain) {
   DynamicFilter filter(test::context(), person_size, depth_size, config);
   for (int frame = 0; frame < 3; ++frame) {
     const auto blobs = random_blobs(person_size, rng);
-    cv::Mat person(person_size.height, person_size.width, CV_8UC1);
-    for (std::size_t i = 0; i < blobs.size(); ++i)
-      person.data[i] = blobs[i] > 0 ? 255 : 0;
+    const cv::Mat person = as_mask(blobs, person_size);
     auto depth_values = random_floats(pixels(depth_size), rng, 0.5f, 4.0f);
     const cv::Mat depth(depth_size.height, depth_size.width, CV_32FC1, depth_values.data());
 
@@ -148,8 +161,9 @@ TEST(DynamicFilter, WholeFilterMatchesTheReferenceChain) {
     const auto expected = reference::apply_mask(mask_f, depth_values, config.beta);
     int removed = 0;
     for (std::size_t i = 0; i < mask_f.size(); ++i) {
-      if (std::abs(mask_f[i] - config.beta) < 1e-6)
+      if (std::abs(mask_f[i] - config.beta) < 1e-6) {
         continue;  // float division may round over
+      }
       ASSERT_EQ(got.depth_m.at<float>(static_cast<int>(i)), expected.depth_filtered_m[i]) << i;
       ASSERT_EQ(got.expanded_mask.data[i], expected.expanded_mask[i]) << i;
       removed += expected.expanded_mask[i] != 0;
@@ -189,9 +203,7 @@ TEST(DynamicFilter, AZeroSideIsTheSeedsWindowScaledToTheDepthWidth) {
   EXPECT_EQ(filter.config().kernel_w, 7);
   EXPECT_EQ(filter.config().kernel_h, 7);
   const auto blobs = random_blobs(size, rng);
-  cv::Mat person(size.height, size.width, CV_8UC1);
-  for (std::size_t i = 0; i < blobs.size(); ++i)
-    person.data[i] = blobs[i] > 0 ? 255 : 0;
+  const cv::Mat person = as_mask(blobs, size);
   auto depth_values = random_floats(pixels(size), rng, 0.5f, 4.0f);
   const cv::Mat depth(size.height, size.width, CV_32FC1, depth_values.data());
   const FilteredDepth got = filter.apply(person, depth);
@@ -199,8 +211,9 @@ TEST(DynamicFilter, AZeroSideIsTheSeedsWindowScaledToTheDepthWidth) {
   const auto mask_f = reference::mean_filter(mask_i, size, 7, 7);
   const auto expected = reference::apply_mask(mask_f, depth_values, 0.1f);
   for (std::size_t i = 0; i < mask_f.size(); ++i) {
-    if (std::abs(mask_f[i] - 0.1) < 1e-6)
+    if (std::abs(mask_f[i] - 0.1) < 1e-6) {
       continue;  // float division may round over
+    }
     ASSERT_EQ(got.expanded_mask.data[i], expected.expanded_mask[i]) << i;
   }
 }
