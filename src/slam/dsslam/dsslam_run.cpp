@@ -97,7 +97,7 @@ struct FrameRow {
   MotionModel moving_model = MotionModel::None;
   std::optional<std::size_t> inliers_on_people;    // ground truth, where the dataset has masks
   std::optional<std::size_t> keypoints_on_people;  // likewise, of all extracted
-  double person_pixels_share = 0;                  // likewise
+  std::optional<double> person_pixels_share;       // likewise
   bool tracked = false, keyframe = false;
 };
 
@@ -120,10 +120,6 @@ cv::Mat render_from_start(vk::Context& context, const fs::path& run_dir, const I
   kfusion::VolumeRenderer renderer(context, volume, kfusion::resolve(settings, volume, views));
   return renderer.render(views.front()).shaded;
 }
-
-}  // namespace
-
-namespace {
 
 bool on_mask(const cv::Point2f& p, const cv::Mat& mask) {
   const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, mask.cols - 1);
@@ -404,7 +400,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
         << "," << w.with_depth << "," << w.inliers << ","
         << (w.inliers_on_people ? std::to_string(*w.inliers_on_people) : std::string()) << ","
         << (w.keypoints_on_people ? std::to_string(*w.keypoints_on_people) : std::string()) << ","
-        << (w.keypoints_on_people ? number(w.person_pixels_share) : std::string()) << ","
+        << (w.person_pixels_share ? number(*w.person_pixels_share) : std::string()) << ","
         << w.tracked << "," << w.keyframe << "\n";
     if (w.inliers_on_people && w.inliers > 0) {
       const double share = static_cast<double>(*w.inliers_on_people) / w.inliers;
@@ -414,7 +410,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     if (w.keypoints_on_people && w.keypoints > 0) {
       series["keypoints_on_people"].push_back(static_cast<double>(*w.keypoints_on_people) /
                                               static_cast<double>(w.keypoints));
-      series["person_pixels"].push_back(w.person_pixels_share);
+    }
+    if (w.person_pixels_share) {
+      series["person_pixels"].push_back(*w.person_pixels_share);
     }
     series["moving"].push_back(w.moving_check_ms);
     series["extract"].push_back(w.extract_ms);
