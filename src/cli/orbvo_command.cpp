@@ -29,6 +29,7 @@ struct OrbvoOptions {
   slam::OrbvoRunOptions run;
   bool no_cross_check = false;
   bool unweighted = false;
+  bool metric_ransac = false;
   bool json = false;
 };
 
@@ -53,6 +54,7 @@ int run(OrbvoOptions& o) {
   }
   o.match.cross_check = !o.no_cross_check;
   o.run.odometry.weight_by_depth_noise = !o.unweighted;
+  o.run.odometry.ransac_by_sensor_noise = !o.metric_ransac;
   o.run.quiet = o.run.quiet || o.json;
   const auto dataset = slam::open_dataset(o.dataset, o.format);
   if (!o.camera.empty()) {
@@ -154,8 +156,11 @@ const Registration registration{{
           ->check(CLI::Range(0, 256))
           ->capture_default_str();
       app.add_flag("--no-cross-check", o->no_cross_check, "Keep matches that are not mutual");
+      app.add_flag("--metric-ransac", o->metric_ransac,
+                   "RANSAC's inliers within --inlier-threshold metres, not within each pair's "
+                   "pixel and depth noise by chi-square");
       app.add_option("--inlier-threshold", d.ransac.inlier_threshold_m,
-                     "RANSAC inlier distance in metres")
+                     "RANSAC inlier distance in metres, with --metric-ransac")
           ->check(CLI::Range(0.001, 1.0))
           ->capture_default_str();
       app.add_option("--ransac-iterations", d.ransac.max_iterations, "RANSAC iterations at most")

@@ -61,14 +61,16 @@ TEST(OrbvoCli, WritesItsOutputsAndJson) {
   }
   EXPECT_EQ(poses, 8);
   EXPECT_EQ(lines_of(slurp(out / "timings.csv")).size(), 9u);
+  EXPECT_THAT(slurp(out / "report.html"), HasSubstr("RANSAC inliers within each pair"));
 
   // Without --json: a summary on stdout naming the ATE; --frames limits the run.
   args = orbvo_args(seq, out);
-  args.insert(args.end(),
-              {"--frames", "5", "--nfeatures", "500", "--unweighted", "--depth-edge", "0"});
+  args.insert(args.end(), {"--frames", "5", "--nfeatures", "500", "--unweighted", "--depth-edge",
+                           "0", "--metric-ransac", "--inlier-threshold", "0.025"});
   const CommandResult plain = run_vkslam(args);
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_THAT(plain.out, HasSubstr("ATE RMSE"));
+  EXPECT_THAT(slurp(out / "report.html"), HasSubstr("RANSAC inliers within 0.025 m"));
   EXPECT_THAT(plain.out, HasSubstr("5 frames"));
   EXPECT_EQ(lines_of(slurp(out / "timings.csv")).size(), 6u);
 }

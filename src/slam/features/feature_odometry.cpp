@@ -121,6 +121,7 @@ FeatureOdometry::FeatureOdometry(FeatureFrontend& frontend, const Intrinsics& in
   options_.min_inliers = std::max<std::size_t>(options_.min_inliers, 3);
   options_.ransac.min_inliers = options_.min_inliers;
   options_.refinement.min_inliers = options_.min_inliers;
+  options_.ransac.chi2_threshold = options_.refinement.chi2_threshold;
   options_.min_keypoints = std::max(options_.min_keypoints, options_.min_inliers);
 }
 
@@ -325,6 +326,7 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const Frame
     const auto ransac_start = Clock::now();
     std::vector<Eigen::Vector3d> from, to;
     std::vector<double> weights;
+    std::vector<PairNoise> noise;
     from.reserve(r.matched.size());
     to.reserve(r.matched.size());
     for (const cv::DMatch& m : r.matched) {
@@ -335,10 +337,14 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const Frame
         const double b = depth_noise_sigma_m(to.back().z());
         weights.push_back(1.0 / (a * a + b * b));
       }
+      if (options_.ransac_by_sensor_noise) {
+        noise.push_back(pair_noise(intrinsics_, observation(frame, m.queryIdx),
+                                   observation(reference, m.trainIdx), options_.refinement));
+      }
     }
     RansacOptions ransac = options_.ransac;
     ransac.seed = options_.ransac.seed + r.index;  // repeatable, but not the same draws each frame
-    const RigidMotionResult motion = estimate_rigid_motion(from, to, ransac, weights);
+    const RigidMotionResult motion = estimate_rigid_motion(from, to, ransac, weights, noise);
     r.inlier_mask = motion.inlier_mask;
     r.tracked = motion.ok;
     r.failure = motion.ok ? std::string() : motion.failure;

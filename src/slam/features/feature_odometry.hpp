@@ -79,13 +79,19 @@ struct FeatureOdometryOptions {
   // noise, by the axial model of Nguyen et al. (sigma = 0.0012 + 0.0019 (z - 0.4)^2 m), where
   // true; else Umeyama.
   bool weight_by_depth_noise = true;
+  // RANSAC's inliers are those within the pair's sensor noise (pair_noise: the refinement's pixel
+  // and depth sigmas) by chi-square, where true; else within the metric `ransac` threshold, which
+  // keeps near points and rejects far ones.
+  bool ransac_by_sensor_noise = true;
   // Then, where true, the pose is refined on the pixels and depths of both views, starting from
   // RANSAC's pose and inliers and re-selecting the inliers among all matches by chi-square
   // (pose_refinement.hpp); RANSAC's pose is kept when the refinement ends with fewer than
   // `min_inliers`.
   bool refine_by_reprojection = true;
   PoseRefinementOptions refinement;  // min_inliers is taken from below
-  RansacOptions ransac;  // min_inliers is taken from below; the seed is offset by the frame index
+  // min_inliers is taken from below and chi2_threshold from the refinement; the seed is offset
+  // by the frame index.
+  RansacOptions ransac;
   std::size_t min_inliers = 20;    // fewer: the frame is lost
   std::size_t min_keypoints = 30;  // keypoints with depth a frame needs to be tracked or a keyframe
   std::size_t keyframe_min_inliers = 150;

@@ -195,20 +195,28 @@ OrbvoRunSummary run_orbvo(FeatureFrontend& frontend, const Dataset& dataset,
   }
   report.section("Run");
   const FeatureOdometryOptions& o = options.odometry;
-  char line[896];
+  char rule[96];
+  if (o.ransac_by_sensor_noise) {
+    std::snprintf(rule, sizeof(rule), "within each pair's sensor noise (chi-square %.3f)",
+                  o.ransac.chi2_threshold);
+  } else {
+    std::snprintf(rule, sizeof(rule), "within %.3f m", o.ransac.inlier_threshold_m);
+  }
+  const std::string ransac_rule = rule;
+  char line[1024];
   std::snprintf(
       line, sizeof(line),
       "%u frames, frontend %s; tracked %u, lost %u, %u keyframes; %.1f s wall (%.2f frames/s). "
       "Median per frame: %.0f keypoints, %.0f inliers, extract %.2f ms, match %.2f ms, RANSAC "
-      "%.2f ms, total %.2f ms. Depth %.2f-%.2f m, inlier threshold %.3f m, lost under %zu "
+      "%.2f ms, total %.2f ms. Depth %.2f-%.2f m, RANSAC inliers %s, lost under %zu "
       "inliers; a new keyframe under %zu inliers or beyond %.2f m or %.1f deg from the last, "
       "unless one of the last %zu keyframes (each pose is refined against them all) passes.",
       summary.frames, summary.frontend.c_str(), summary.tracked, summary.lost, summary.keyframes,
       summary.wall_s, summary.frames / summary.wall_s, summary.median_keypoints,
       summary.median_inliers, summary.median_extract_ms, summary.median_match_ms,
       summary.median_ransac_ms, summary.median_total_ms, o.min_depth_m, o.max_depth_m,
-      o.ransac.inlier_threshold_m, o.min_inliers, o.keyframe_min_inliers,
-      o.keyframe_max_translation_m, o.keyframe_max_rotation_deg, o.recent_keyframes);
+      ransac_rule.c_str(), o.min_inliers, o.keyframe_min_inliers, o.keyframe_max_translation_m,
+      o.keyframe_max_rotation_deg, o.recent_keyframes);
   report.paragraph(line);
   if (summary.evaluation) {
     const auto& e = *summary.evaluation;

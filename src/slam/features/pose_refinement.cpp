@@ -21,6 +21,17 @@ struct Residual {
   bool in_front = false;
 };
 
+// An observation's pixel sigma, from its pyramid octave.
+double pixel_sigma_of(const DepthObservation& o, const PoseRefinementOptions& options) {
+  return options.pixel_sigma * std::pow(options.pyramid_scale, o.octave);
+}
+
+// An observation's depth variance: the sensor's axial noise and the slope over its pixel sigma.
+double depth_variance_of(const DepthObservation& o, double pixel_sigma) {
+  const double axial = depth_noise_sigma_m(o.depth_m), slope = o.depth_slope * pixel_sigma;
+  return axial * axial + slope * slope;
+}
+
 }  // namespace
 
 double depth_noise_sigma_m(double z) {
@@ -29,6 +40,20 @@ double depth_noise_sigma_m(double z) {
 
 Eigen::Vector3d back_project(const Intrinsics& k, double u, double v, double z) {
   return {(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z};
+}
+
+PairNoise pair_noise(const Intrinsics& k, const DepthObservation& a, const DepthObservation& b,
+                     const PoseRefinementOptions& options) {
+  const double focal = 0.5 * (k.fx + k.fy);
+  double along2 = 0, across2 = 0;
+  for (const DepthObservation* o : {&a, &b}) {
+    const double pixel = pixel_sigma_of(*o, options);
+    const double x = (o->pixel.x() - k.cx) / k.fx, y = (o->pixel.y() - k.cy) / k.fy;
+    const double across = pixel * o->depth_m / focal;
+    along2 += depth_variance_of(*o, pixel) * (1 + x * x + y * y);
+    across2 += across * across;
+  }
+  return {std::sqrt(along2), std::sqrt(across2)};
 }
 
 PoseRefinementResult refine_pose_by_reprojection(
@@ -52,12 +77,9 @@ PoseRefinementResult refine_pose_by_reprojection(
     if (!keyframe_from_observer.empty()) {
       points[i] = keyframe_from_observer[i] * points[i];
     }
-    const double a = options.pixel_sigma * std::pow(options.pyramid_scale, frame[i].octave);
-    const double b = options.pixel_sigma * std::pow(options.pyramid_scale, keyframe[i].octave);
+    const double a = pixel_sigma_of(frame[i], options), b = pixel_sigma_of(keyframe[i], options);
     pixel_sigma[i] = std::sqrt(a * a + b * b);
-    const double za = depth_noise_sigma_m(frame[i].depth_m), sa = frame[i].depth_slope * a;
-    const double zb = depth_noise_sigma_m(keyframe[i].depth_m), sb = keyframe[i].depth_slope * b;
-    depth_sigma[i] = std::sqrt(za * za + sa * sa + zb * zb + sb * sb);
+    depth_sigma[i] = std::sqrt(depth_variance_of(frame[i], a) + depth_variance_of(keyframe[i], b));
   }
   auto residual = [&](const Eigen::Isometry3d& frame_from_keyframe, std::size_t i) {
     Residual r;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "slam/datasets/dataset.hpp"
+#include "slam/features/rigid_motion.hpp"
 
 namespace vkslam::slam {
 
@@ -60,6 +61,13 @@ PoseRefinementResult refine_pose_by_reprojection(
     std::span<const DepthObservation> keyframe, const Eigen::Isometry3d& initial,
     std::span<const std::uint8_t> initial_inliers = {}, const PoseRefinementOptions& options = {},
     std::span<const Eigen::Isometry3d> keyframe_from_observer = {});
+
+// The noise of a matched pair under this model, for 3D-3D RANSAC to test inliers as the
+// refinement will: each observation's pixel sigma across its ray (at its depth) and its depth
+// sigma along it (the axial noise and the slope term, stretched by the ray's length per unit of
+// depth), the two observations' variances added.
+PairNoise pair_noise(const Intrinsics& intrinsics, const DepthObservation& a,
+                     const DepthObservation& b, const PoseRefinementOptions& options = {});
 
 // The Kinect's axial depth noise at z metres (Nguyen et al. 2012), in metres.
 double depth_noise_sigma_m(double z);

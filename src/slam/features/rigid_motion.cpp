@@ -24,14 +24,49 @@ bool degenerate(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen:
   return (b - a).cross(c - a).norm() < 1e-3 * longest * longest;
 }
 
-// Scores T: the number of pairs within the threshold, and their mask.
-std::size_t count_inliers(std::span<const Eigen::Vector3d> from,
-                          std::span<const Eigen::Vector3d> to, const Eigen::Isometry3d& T,
-                          double threshold_m, std::vector<std::uint8_t>* mask) {
-  const double t2 = threshold_m * threshold_m;
+// Whether a pair agrees under a motion: within the metric threshold, or, given each pair's
+// noise, within it by chi-square.
+class InlierTest {
+ public:
+  InlierTest(std::span<const Eigen::Vector3d> to, std::span<const PairNoise> noise,
+             const RansacOptions& options)
+      : to_(to), noise_(noise), options_(options) {}
+
+  bool operator()(std::size_t k, const Eigen::Vector3d& moved_from) const {
+    const Eigen::Vector3d d = to_[k] - moved_from;
+    if (noise_.empty()) {
+      return d.squaredNorm() < options_.inlier_threshold_m * options_.inlier_threshold_m;
+    }
+    const Eigen::Vector3d ray = to_[k].normalized();
+    const double along = d.dot(ray);
+    const double across2 = std::max(0.0, d.squaredNorm() - along * along);
+    const PairNoise& s = noise_[k];
+    return along * along / (s.along_ray_m * s.along_ray_m) +
+               across2 / (s.across_ray_m * s.across_ray_m) <=
+           options_.chi2_threshold;
+  }
+
+  // The farthest `to` may lie from the moved `from` in an inlier.
+  double reach(std::size_t k) const {
+    if (noise_.empty()) {
+      return options_.inlier_threshold_m;
+    }
+    return std::sqrt(options_.chi2_threshold) *
+           std::max(noise_[k].along_ray_m, noise_[k].across_ray_m);
+  }
+
+ private:
+  std::span<const Eigen::Vector3d> to_;
+  std::span<const PairNoise> noise_;
+  const RansacOptions& options_;
+};
+
+// Scores T: the number of pairs that agree under it, and their mask.
+std::size_t count_inliers(std::span<const Eigen::Vector3d> from, const Eigen::Isometry3d& T,
+                          const InlierTest& agrees, std::vector<std::uint8_t>* mask) {
   std::size_t count = 0;
   for (std::size_t k = 0; k < from.size(); ++k) {
-    const bool in = (to[k] - T * from[k]).squaredNorm() < t2;
+    const bool in = agrees(k, T * from[k]);
     count += in;
     if (mask) {
       (*mask)[k] = in;
@@ -126,12 +161,20 @@ std::size_t ransac_iterations(double inlier_ratio, std::size_t sample_size, doub
 RigidMotionResult estimate_rigid_motion(std::span<const Eigen::Vector3d> from,
                                         std::span<const Eigen::Vector3d> to,
                                         const RansacOptions& options,
-                                        std::span<const double> weights) {
-  if (from.size() != to.size() || (!weights.empty() && weights.size() != from.size())) {
+                                        std::span<const double> weights,
+                                        std::span<const PairNoise> noise) {
+  if (from.size() != to.size() || (!weights.empty() && weights.size() != from.size()) ||
+      (!noise.empty() && noise.size() != from.size())) {
     throw Error("rigid motion: " + std::to_string(from.size()) + " source points, " +
-                std::to_string(to.size()) + " target points and " + std::to_string(weights.size()) +
-                " weights");
+                std::to_string(to.size()) + " target points, " + std::to_string(weights.size()) +
+                " weights and " + std::to_string(noise.size()) + " noise sigmas");
   }
+  for (const PairNoise& s : noise) {
+    if (!(s.along_ray_m > 0 && s.across_ray_m > 0)) {
+      throw Error("rigid motion: a pair's noise sigmas must be positive");
+    }
+  }
+  const InlierTest agrees(to, noise, options);
   const std::size_t n = from.size();
   const std::size_t needed = std::max<std::size_t>(3, options.min_inliers);
   if (n < needed) {
@@ -145,25 +188,26 @@ RigidMotionResult estimate_rigid_motion(std::span<const Eigen::Vector3d> from,
   Eigen::Isometry3d best = Eigen::Isometry3d::Identity();
   std::size_t iterations = 0;
   std::size_t target = options.max_iterations;
-  // Rigid motions keep distances: a sample whose side lengths differ by more than twice the
-  // threshold cannot be all inliers, and is skipped before solving.
-  const double side_tolerance = 2 * options.inlier_threshold_m;
+  // Rigid motions keep distances: a sample whose side lengths differ by more than its two ends'
+  // reaches cannot be all inliers, and is skipped before solving.
+  auto sides_agree = [&](std::size_t a, std::size_t b) {
+    return std::abs((from[a] - from[b]).norm() - (to[a] - to[b]).norm()) <=
+           agrees.reach(a) + agrees.reach(b);
+  };
   while (iterations < target) {
     ++iterations;
     std::size_t i = pick(rng), j = pick(rng), k = pick(rng);
     if (i == j || j == k || i == k) {
       continue;
     }
-    if (std::abs((from[i] - from[j]).norm() - (to[i] - to[j]).norm()) > side_tolerance ||
-        std::abs((from[j] - from[k]).norm() - (to[j] - to[k]).norm()) > side_tolerance ||
-        std::abs((from[k] - from[i]).norm() - (to[k] - to[i]).norm()) > side_tolerance) {
+    if (!sides_agree(i, j) || !sides_agree(j, k) || !sides_agree(k, i)) {
       continue;
     }
     const auto T = solve_rigid_3point(from[i], from[j], from[k], to[i], to[j], to[k]);
     if (!T) {
       continue;
     }
-    const std::size_t count = count_inliers(from, to, *T, options.inlier_threshold_m, nullptr);
+    const std::size_t count = count_inliers(from, *T, agrees, nullptr);
     if (count > best_count) {
       best_count = count;
       best = *T;
@@ -180,7 +224,7 @@ RigidMotionResult estimate_rigid_motion(std::span<const Eigen::Vector3d> from,
   RigidMotionResult r;
   r.iterations = iterations;
   r.inlier_mask.assign(n, 0);
-  r.inliers = count_inliers(from, to, best, options.inlier_threshold_m, &r.inlier_mask);
+  r.inliers = count_inliers(from, best, agrees, &r.inlier_mask);
   Eigen::Isometry3d T = best;
   for (int round = 0; round < options.refinements; ++round) {
     std::vector<Eigen::Vector3d> a, b;
@@ -199,7 +243,7 @@ RigidMotionResult estimate_rigid_motion(std::span<const Eigen::Vector3d> from,
     const Eigen::Isometry3d refined =
         weights.empty() ? align_rigid_umeyama(a, b) : fit_rigid_weighted(a, b, w);
     std::vector<std::uint8_t> mask(n, 0);
-    const std::size_t count = count_inliers(from, to, refined, options.inlier_threshold_m, &mask);
+    const std::size_t count = count_inliers(from, refined, agrees, &mask);
     if (count < needed) {
       break;  // keep the previous estimate and its inliers
     }

@@ -23,12 +23,26 @@ std::optional<Eigen::Isometry3d> solve_rigid_3point(
     double min_side_m = 1e-3);
 
 struct RansacOptions {
-  double inlier_threshold_m = 0.03;  // |to - T from| under this is an inlier
-  double confidence = 0.999;         // of drawing one all-inlier sample (adaptive stopping)
+  double inlier_threshold_m =
+      0.03;  // without per-pair noise: |to - T from| under this is an inlier
+  // With per-pair noise: the residual whitened by it, squared, over this is an outlier (3 degrees
+  // of freedom, 95%, the pose refinement's test).
+  double chi2_threshold = 7.815;
+  double confidence = 0.999;  // of drawing one all-inlier sample (adaptive stopping)
   std::size_t max_iterations = 2000;
   std::size_t min_inliers = 10;  // fewer: failure
   std::uint64_t seed = 1;
   int refinements = 3;  // least squares on the inliers, re-selecting them each time
+};
+
+// How far a pair's two points may disagree by sensor noise alone, once both are in `to`'s camera
+// frame: along `to`'s viewing ray (depth noise moves a back-projected point along its ray) and
+// across it (pixel noise). One sigma each, of both observations together. A far point's depth is
+// several times noisier than a near one's, so one metric threshold keeps near points and rejects
+// far ones: RANSAC then prefers a motion that fits whatever is near, such as people in front.
+struct PairNoise {
+  double along_ray_m = 0;
+  double across_ray_m = 0;
 };
 
 struct RigidMotionResult {
@@ -38,17 +52,20 @@ struct RigidMotionResult {
   std::vector<std::uint8_t> inlier_mask;                        // 1 per pair, 1 = inlier
   std::size_t inliers = 0;
   std::size_t iterations = 0;  // RANSAC samples drawn
-  double inlier_rmse_m = 0;    // residual over the final inliers
+  double inlier_rmse_m = 0;    // metric residual over the final inliers
 };
 
 // RANSAC on the 3-point solver, then refinement on the inliers: least squares weighted by
 // `weights` where given (one per pair, > 0; e.g. the inverse variance of the pair's depth noise),
-// else unweighted (Umeyama). `from`, `to` and non-empty `weights` must have the same size (else
-// vkslam::Error: that is a caller's bug, not bad data).
+// else unweighted (Umeyama). Inliers are those within `noise` by chi-square where it is given
+// (one per pair, both sigmas > 0), else within the metric threshold. `from`, `to` and non-empty
+// `weights` and `noise` must have the same size (else vkslam::Error: that is a caller's bug, not
+// bad data).
 RigidMotionResult estimate_rigid_motion(std::span<const Eigen::Vector3d> from,
                                         std::span<const Eigen::Vector3d> to,
                                         const RansacOptions& options = {},
-                                        std::span<const double> weights = {});
+                                        std::span<const double> weights = {},
+                                        std::span<const PairNoise> noise = {});
 
 // The rigid T minimising sum w_k |to_k - T from_k|^2 (Umeyama's solution with weighted means and
 // covariance, and the reflection guard). Throws vkslam::Error for fewer than 3 pairs, unequal

@@ -267,9 +267,11 @@ TEST(FeatureOdometry, RepeatedLossRestartsFromTheLastPose) {
   slam::FeatureOdometry odometry(frontend, *dataset.intrinsics(), options);
   const slam::RgbdFrame f0 = dataset.frame(0), f3 = dataset.frame(3);
   odometry.track(f0.rgb, f0.depth_m);
-  // The right picture with random depth: keypoints with depth, but no rigid motion to the
-  // keyframe explains them.
-  const cv::Mat rgb = f3.rgb;
+  // The picture mirrored, with random depth: keypoints with depth, but no rigid motion to the
+  // keyframe explains them. (Not the right picture: random depth has slopes of metres per pixel,
+  // so the noise model leaves its points free along their rays, and the pixels alone fit.)
+  cv::Mat rgb;
+  cv::flip(f3.rgb, rgb, 1);
   cv::Mat depth(f3.depth_m.size(), CV_32FC1);
   cv::RNG random(3);
   random.fill(depth, cv::RNG::UNIFORM, 0.5, 5.0);

@@ -1,7 +1,7 @@
 // The reprojection refinement of a frame's pose (slam/features/pose_refinement.hpp) on fresh
 // random scenes: exact on noise-free views, a minimum of the whitened cost as this test computes
 // it itself, better than depth-weighted 3D-3D alignment on a far patch, chi-square rejection of
-// moving points, and its failure paths.
+// moving points, its failure paths, and the pair noise that 3D-3D RANSAC tests inliers by.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -259,6 +259,102 @@ TEST(PoseRefinement, RejectsPointsThatMovedByChiSquare) {
   EXPECT_LE(still_dropped, 15u);  // chi-square 7.8 with 3 dof drops 5% of true pairs
   EXPECT_LT(translation_error(r.keyframe_from_frame, T), 0.01);
   EXPECT_LT(rotation_error_deg(r.keyframe_from_frame, T), 0.2);
+}
+
+TEST(PoseRefinement, PairNoiseIsTheModelsSigmasAlongAndAcrossTheRay) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 639), v(0, 479), z(0.5, 5.0), slope(0, 0.02);
+  std::uniform_int_distribution<int> octave(0, 7);
+  for (int trial = 0; trial < 50; ++trial) {
+    const DepthObservation a{{u(rng), v(rng)}, z(rng), octave(rng), slope(rng)};
+    const DepthObservation b{{u(rng), v(rng)}, z(rng), octave(rng), slope(rng)};
+    double along2 = 0, across2 = 0;
+    for (const DepthObservation& o : {a, b}) {
+      const double pixel = std::pow(1.2, o.octave);
+      // The depth sigma is along the optical axis; along the ray it grows as the ray's length
+      // per unit depth, the norm of (x/z, y/z, 1).
+      const Eigen::Vector3d ray((o.pixel.x() - kCamera.cx) / kCamera.fx,
+                                (o.pixel.y() - kCamera.cy) / kCamera.fy, 1.0);
+      along2 += (std::pow(axial_sigma(o.depth_m), 2) + std::pow(o.depth_slope * pixel, 2)) *
+                ray.squaredNorm();
+      across2 += std::pow(pixel * o.depth_m * 2 / (kCamera.fx + kCamera.fy), 2);
+    }
+    const slam::PairNoise n = slam::pair_noise(kCamera, a, b);
+    EXPECT_NEAR(n.along_ray_m, std::sqrt(along2), 1e-12 * std::sqrt(along2));
+    EXPECT_NEAR(n.across_ray_m, std::sqrt(across2), 1e-12 * std::sqrt(across2));
+  }
+}
+
+// Seated people in front of a far wall: the wall's depths are noisy (2-4 cm at 3.5-5 m), the
+// people's precise (2-4 mm at 1-1.6 m), and the people moved between the views. A 3 cm
+// threshold keeps all of the people and a fifth of the wall, so RANSAC follows the people,
+// and the refinement from there stays 5 cm off; within each pair's own noise the wall holds the
+// most inliers, and RANSAC and the refinement find the camera.
+TEST(PoseRefinement, RansacWithinPairNoiseFollowsAFarWallNotNearMovers) {
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::uint64_t seed = fresh_seed();
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937_64 rng(seed);
+    const Eigen::Isometry3d T = random_motion(rng, 0.05, 0.05);
+    // The people moved by `moved` (2 deg about their own middle, and 5 cm) in the keyframe, so
+    // their pairs follow keyframe_from_frame = moved^-1 T.
+    Eigen::Isometry3d moved = Eigen::Isometry3d::Identity();
+    moved.linear() =
+        Eigen::AngleAxisd(2 * std::numbers::pi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    moved.translation() =
+        Eigen::Vector3d(0.03, 0.0, 0.04) +
+        (Eigen::Matrix3d::Identity() - moved.linear()) * Eigen::Vector3d(0, 0, 1.3);
+    const Views wall = make_views(rng, T, 240, 0, 639, 0, 479, 3.5, 5.0, 1.0, 1.0);
+    const Eigen::Isometry3d people_motion = moved.inverse() * T;
+    const Views people =
+        make_views(rng, people_motion, 160, 200, 440, 120, 400, 1.0, 1.6, 1.0, 1.0);
+    std::vector<Eigen::Vector3d> from, to;
+    std::vector<slam::PairNoise> noise;
+    for (const Views* views : {&wall, &people}) {
+      for (std::size_t i = 0; i < views->frame.size(); ++i) {
+        const DepthObservation& a = views->frame[i];
+        const DepthObservation& b = views->keyframe[i];
+        from.push_back(slam::back_project(kCamera, a.pixel.x(), a.pixel.y(), a.depth_m));
+        to.push_back(slam::back_project(kCamera, b.pixel.x(), b.pixel.y(), b.depth_m));
+        noise.push_back(slam::pair_noise(kCamera, a, b));
+      }
+    }
+    slam::RansacOptions options;
+    options.seed = seed;
+    const auto metric = slam::estimate_rigid_motion(from, to, options);
+    const auto within_noise = slam::estimate_rigid_motion(from, to, options, {}, noise);
+    ASSERT_TRUE(metric.ok && within_noise.ok);
+    // Then the refinement, from each RANSAC's pose and inliers, as feature odometry runs it.
+    std::vector<DepthObservation> here = wall.frame, there = wall.keyframe;
+    here.insert(here.end(), people.frame.begin(), people.frame.end());
+    there.insert(there.end(), people.keyframe.begin(), people.keyframe.end());
+    const auto refined_metric =
+        refine_pose_by_reprojection(kCamera, here, there, metric.T_to_from, metric.inlier_mask);
+    const auto refined = refine_pose_by_reprojection(kCamera, here, there, within_noise.T_to_from,
+                                                     within_noise.inlier_mask);
+    ASSERT_TRUE(refined_metric.ok && refined.ok);
+    EXPECT_LT(translation_error(refined.keyframe_from_frame, T), 0.02);
+    EXPECT_LT(rotation_error_deg(refined.keyframe_from_frame, T), 0.25);
+    EXPECT_GT(translation_error(refined_metric.keyframe_from_frame, T), 0.03);
+    std::size_t wall_kept = 0, people_kept = 0;
+    for (std::size_t i = 0; i < from.size(); ++i) {
+      (i < wall.frame.size() ? wall_kept : people_kept) += within_noise.inlier_mask[i];
+    }
+    EXPECT_GE(wall_kept, 216u);  // 90%: chi-square 7.8 with 3 dof drops 5% of true pairs
+    EXPECT_LE(people_kept, 8u);
+  }
+}
+
+TEST(PoseRefinement, RansacRefusesNoiseThatIsNotPositiveOrDoesNotMatch) {
+  const std::vector<Eigen::Vector3d> points{{0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 2}};
+  const std::vector<slam::PairNoise> good(4, {0.01, 0.01}), short_list(3, {0.01, 0.01});
+  std::vector<slam::PairNoise> zero = good;
+  zero[2].across_ray_m = 0;
+  EXPECT_NO_THROW(slam::estimate_rigid_motion(points, points, {}, {}, good));
+  EXPECT_THROW(slam::estimate_rigid_motion(points, points, {}, {}, short_list), Error);
+  EXPECT_THROW(slam::estimate_rigid_motion(points, points, {}, {}, zero), Error);
 }
 
 TEST(PoseRefinement, GivesUpWithTooFewInliersAndKeepsTheStart) {
