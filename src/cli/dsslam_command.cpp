@@ -129,6 +129,12 @@ const Registration registration{{
                      "Moving points on people that make the person mask dynamic")
           ->check(CLI::Range(1, 100000))
           ->capture_default_str();
+      app.add_option("--moving-baseline", r.moving_baseline_frames,
+                     "Frames back whose corners the moving-consistency check tracks into each "
+                     "frame (1: the previous frame, as DS-SLAM; more catches people who move "
+                     "under a pixel a frame)")
+          ->check(CLI::Range(std::uint32_t{1}, std::uint32_t{1000}))
+          ->capture_default_str();
       app.add_option("--moving-memory", r.moving_memory_frames,
                      "Frames for which people seen moving stay dynamic after the check last saw "
                      "them move (0: each frame's check alone, as DS-SLAM)")

@@ -77,6 +77,11 @@ const Registration registration{{
                      "The moving-consistency check's test, as vkslam dsslam's (auto, epipolar)")
           ->check(CLI::IsMember({"auto", "epipolar"}))
           ->capture_default_str();
+      app.add_option("--moving-baseline", o->tables.run.moving_baseline_frames,
+                     "Frames back whose corners the moving-consistency check tracks into each "
+                     "frame (1: the previous frame, as DS-SLAM)")
+          ->check(CLI::Range(std::uint32_t{1}, std::uint32_t{1000}))
+          ->capture_default_str();
       app.add_option("--recent-keyframes", o->tables.run.odometry.recent_keyframes,
                      "Keyframes tracked, as vkslam dsslam's")
           ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))

@@ -100,9 +100,15 @@ TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
                                     "--segmentation", (dir / "missing.onnx").string()}),
                         "missing.onnx");
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
+                                    "--moving-baseline", "0"}),
+                        "--moving-baseline");
   expect_one_line_error(
       run_vkslam({"dsslam-tables", "--out", out.string(), "--sequences", "walking_sideways"}),
       "walking_sideways");
+  expect_one_line_error(
+      run_vkslam({"dsslam-tables", "--out", out.string(), "--moving-baseline", "0"}),
+      "--moving-baseline");
   // A dataset without its mask/ folder cannot give oracle masks.
   fs::remove_all(seq / "mask");
   fs::remove(seq / "mask.txt");

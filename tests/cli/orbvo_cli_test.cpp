@@ -22,7 +22,7 @@ using testing::HasSubstr;
 
 // A TUM folder from `vkslam synth`: xyz motion, no people, 320x240.
 fs::path synth(const TempDir& dir, int frames) {
-  const fs::path seq = dir / "seq";
+  fs::path seq = dir / "seq";
   const CommandResult r =
       run_vkslam({"synth", "--out", seq.string(), "--frames", std::to_string(frames), "--width",
                   "320", "--height", "240", "--people", "0", "--motion", "xyz", "--quiet"});

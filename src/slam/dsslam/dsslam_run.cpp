@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <future>
 #include <map>
 #include <memory>
@@ -171,6 +172,10 @@ cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint
 DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& options,
                             const fs::path& out_dir, vk::Context* shared_context) {
   const auto run_start = Clock::now();
+  if (options.moving_baseline_frames < 1) {
+    throw Error(
+        "moving-consistency baseline: 0 frames; it must be at least 1 (the previous frame)");
+  }
   const std::size_t frames = options.max_frames
                                  ? std::min<std::size_t>(options.max_frames, dataset.size())
                                  : dataset.size();
@@ -233,7 +238,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   std::map<double, cv::Mat> dynamic_masks;  // per timestamp, for the dense path
   std::vector<cv::Mat> drawn;
   std::vector<std::string> drawn_captions;
-  cv::Mat previous_gray;
+  std::deque<cv::Mat> earlier_grays;  // the last moving_baseline_frames frames, oldest first
   // A frame without a moving-consistency check (the first, or one without a fundamental matrix)
   // has no evidence of its own: it takes the last checked frame's decision. The first frame
   // therefore removes nobody: people sitting still are good static features, and a walker's are
@@ -264,8 +269,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     cv::Mat gray;
     cv::cvtColor(frame.rgb, gray, cv::COLOR_BGR2GRAY);
     MovingCheckResult moving;
-    if (!none && !previous_gray.empty()) {
-      moving = moving_consistency_check(previous_gray, gray, options.moving);
+    if (!none && !earlier_grays.empty()) {
+      moving = moving_consistency_check(earlier_grays.front(), gray, options.moving);
     }
     row.moving_check_ms = ms_between(track_start, Clock::now());
     row.corners = moving.corners;
@@ -372,7 +377,10 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
                                std::to_string(frontend.last_kept().size()) + " kept, " +
                                std::to_string(frontend.last_removed().size()) + " removed");
     }
-    previous_gray = gray;
+    earlier_grays.push_back(gray);
+    if (earlier_grays.size() > options.moving_baseline_frames) {
+      earlier_grays.pop_front();
+    }
     row.frame_ms = ms_between(frame_start, Clock::now());
     rows.push_back(row);
     progress.advance();
@@ -512,6 +520,13 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       summary.frames_tested_by_fundamental, options.min_moving_points, expansion.config().kernel_w,
       expansion.config().kernel_h, static_cast<double>(options.expansion.beta));
   report.paragraph(line);
+  if (options.moving_baseline_frames > 1) {
+    std::snprintf(line, sizeof(line),
+                  "The moving-consistency check tracks the corners of the frame %u frames back "
+                  "(fewer in the first frames) into each frame (--moving-baseline).",
+                  options.moving_baseline_frames);
+    report.paragraph(line);
+  }
   if (options.moving_memory_frames > 0) {
     std::snprintf(line, sizeof(line),
                   "People seen moving stay dynamic for %u frames after the check last saw them "

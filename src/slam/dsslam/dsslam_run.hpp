@@ -43,6 +43,10 @@ struct DsslamRunOptions {
   // some frames: the epipolar test those moving along their epipolar lines, either test those
   // with too few tracked corners.
   std::uint32_t moving_memory_frames = 0;
+  // The check tracks the corners of the frame this many frames back into the current one; 1: the
+  // previous frame (DS-SLAM's). A seated person leaning moves under a pixel a frame and passes a
+  // one-frame check, yet drags a still camera's pose by centimetres over seconds.
+  std::uint32_t moving_baseline_frames = 1;
   dynfilter::DynamicFilterConfig expansion;  // eq. 4-5's mean filter and threshold
   bool dense = false;
   std::uint32_t max_frames = 0;      // 0: all

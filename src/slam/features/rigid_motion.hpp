@@ -1,9 +1,10 @@
 #pragma once
 // 3D-3D rigid motion between two sets of corresponding points: the closed-form minimal solver on
 // three pairs, RANSAC over it (a seeded RNG, so a run is repeatable; the number of iterations
-// adapts to the inlier ratio found so far), then least squares (Umeyama) on all inliers.
-// Points are in metres, `to_k ~ T from_k`. Failure (too few points, degenerate samples, too few
-// inliers) is reported, never a pose made up.
+// adapts to the inlier ratio found so far; inliers are within a metric threshold or within each
+// pair's own sensor noise), then least squares (Umeyama) on all inliers. Points are in metres,
+// `to_k ~ T from_k`. Failure (too few points, degenerate samples, too few inliers) is reported,
+// never a pose made up.
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>

@@ -132,6 +132,40 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   EXPECT_GT(remembered.frames_with_dynamic_regions, epipolar.frames_with_dynamic_regions);
 }
 
+// Two people seated at the table of a still camera, leaning to and fro by 8 cm: under a pixel a
+// frame, so a one-frame check never sees them move, while their precise near depths pull the
+// pose along the camera's axis. Ten frames apart they move a few pixels, the check flags them and
+// the removal leaves the room to track.
+TEST(DsslamRun, ALongerMovingBaselineCatchesSeatedPeopleThatAOneFrameCheckMisses) {
+  const test::TempDir dir;
+  synth::WorldConfig config;
+  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  config.frames = 30;
+  config.people = 2;
+  config.motion = synth::Motion::Static;
+  config.people_action = synth::PeopleAction::Sitting;
+  config.clothes = synth::Clothes::Patterned;
+  config.noise = true;
+  config.seed = 2;
+  slam::write_synthetic_sequence(test::context(), config, dir / "seq", true);
+  const slam::TumRgbdDataset dataset(dir / "seq");
+  slam::dsslam::DsslamRunOptions o;
+  o.quiet = true;
+  const auto one = slam::dsslam::run_dsslam(dataset, o, dir / "one", &test::context());
+  o.moving_baseline_frames = 10;
+  const auto ten = slam::dsslam::run_dsslam(dataset, o, dir / "ten", &test::context());
+  ASSERT_TRUE(one.evaluation && ten.evaluation);
+  EXPECT_EQ(one.frames_with_dynamic_regions, 0u);
+  EXPECT_GE(ten.frames_with_dynamic_regions, 10u);
+  EXPECT_LT(ten.evaluation->ate.rmse_m, 0.75 * one.evaluation->ate.rmse_m)
+      << "ten frames back " << ten.evaluation->ate.rmse_m << ", one " << one.evaluation->ate.rmse_m;
+  EXPECT_NE(test::slurp(dir / "ten" / "report.html").find("10 frames back"), std::string::npos);
+
+  o.moving_baseline_frames = 0;
+  EXPECT_THROW(slam::dsslam::run_dsslam(dataset, o, dir / "zero", &test::context()), Error);
+  EXPECT_FALSE(fs::exists(dir / "zero"));
+}
+
 TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask) {
   const unsigned seed = std::random_device{}();
   SCOPED_TRACE("seed " + std::to_string(seed));

@@ -51,7 +51,7 @@ fs::path write_sequence(const test::TempDir& dir, synth::Motion motion, std::uin
   config.motion = motion;
   config.noise = true;
   config.seed = 5;
-  const fs::path out = dir / "seq";
+  fs::path out = dir / "seq";
   slam::write_synthetic_sequence(test::context(), config, out, true);
   return out;
 }
