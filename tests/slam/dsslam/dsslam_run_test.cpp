@@ -49,21 +49,29 @@ std::vector<int> dynamic_regions_per_frame(const fs::path& csv) {
   return out;
 }
 
+// 30 frames of world seed 2 at 320x240 with the sensor's noise, seen by a still camera: dir/seq.
+fs::path still_camera_world(const test::TempDir& dir, std::uint32_t people,
+                            synth::PeopleAction action, synth::Clothes clothes) {
+  synth::WorldConfig config;
+  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  config.frames = 30;
+  config.people = people;
+  config.motion = synth::Motion::Static;
+  config.people_action = action;
+  config.clothes = clothes;
+  config.noise = true;
+  config.seed = 2;
+  slam::write_synthetic_sequence(test::context(), config, dir / "seq", true);
+  return dir / "seq";
+}
+
 // Two walkers barely move this odometry over a second (RANSAC and the reprojection refinement
 // reject them); four crossing a still camera's view pull the unfiltered run 15 cm off (0.147 m
 // ATE at the commit that wrote this, the oracle run 0.007 m).
 TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
   const test::TempDir dir;
-  synth::WorldConfig config;
-  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
-  config.frames = 30;
-  config.people = 4;
-  config.motion = synth::Motion::Static;
-  config.people_action = synth::PeopleAction::Pacing;
-  config.noise = true;
-  config.seed = 2;
-  slam::write_synthetic_sequence(test::context(), config, dir / "seq", true);
-  const slam::TumRgbdDataset dataset(dir / "seq");
+  const slam::TumRgbdDataset dataset(
+      still_camera_world(dir, 4, synth::PeopleAction::Pacing, synth::Clothes::Striped));
   slam::dsslam::DsslamRunOptions o;
   o.quiet = true;
   o.segmentation = "none";
@@ -138,17 +146,8 @@ TEST(DsslamRun, OracleFilteringBeatsNoFilteringWhenFourWalkersCrossAStillView) {
 // the removal leaves the room to track.
 TEST(DsslamRun, ALongerMovingBaselineCatchesSeatedPeopleThatAOneFrameCheckMisses) {
   const test::TempDir dir;
-  synth::WorldConfig config;
-  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
-  config.frames = 30;
-  config.people = 2;
-  config.motion = synth::Motion::Static;
-  config.people_action = synth::PeopleAction::Sitting;
-  config.clothes = synth::Clothes::Patterned;
-  config.noise = true;
-  config.seed = 2;
-  slam::write_synthetic_sequence(test::context(), config, dir / "seq", true);
-  const slam::TumRgbdDataset dataset(dir / "seq");
+  const slam::TumRgbdDataset dataset(
+      still_camera_world(dir, 2, synth::PeopleAction::Sitting, synth::Clothes::Patterned));
   slam::dsslam::DsslamRunOptions o;
   o.quiet = true;
   const auto one = slam::dsslam::run_dsslam(dataset, o, dir / "one", &test::context());
