@@ -24,8 +24,8 @@ std::optional<Eigen::Isometry3d> solve_rigid_3point(
     double min_side_m = 1e-3);
 
 struct RansacOptions {
-  double inlier_threshold_m =
-      0.03;  // without per-pair noise: |to - T from| under this is an inlier
+  // Without per-pair noise: |to - T from| under this is an inlier.
+  double inlier_threshold_m = 0.03;
   // With per-pair noise: the residual whitened by it, squared, over this is an outlier (3 degrees
   // of freedom, 95%, the pose refinement's test).
   double chi2_threshold = 7.815;
