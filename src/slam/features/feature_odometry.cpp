@@ -327,9 +327,13 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const Frame
     std::vector<Eigen::Vector3d> from, to;
     std::vector<double> weights;
     std::vector<PairNoise> noise;
+    // Both views of each match, for RANSAC's noise and the refinement.
+    std::vector<DepthObservation> seen_here, seen_there;
+    add_pairs(frame, reference, r.matched, seen_here, seen_there);
     from.reserve(r.matched.size());
     to.reserve(r.matched.size());
-    for (const cv::DMatch& m : r.matched) {
+    for (std::size_t k = 0; k < r.matched.size(); ++k) {
+      const cv::DMatch& m = r.matched[k];
       from.push_back(frame.points.at(static_cast<std::size_t>(m.queryIdx)));
       to.push_back(reference.points.at(static_cast<std::size_t>(m.trainIdx)));
       if (options_.weight_by_depth_noise) {
@@ -338,8 +342,7 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const Frame
         weights.push_back(1.0 / (a * a + b * b));
       }
       if (options_.ransac_by_sensor_noise) {
-        noise.push_back(pair_noise(intrinsics_, observation(frame, m.queryIdx),
-                                   observation(reference, m.trainIdx), options_.refinement));
+        noise.push_back(pair_noise(intrinsics_, seen_here[k], seen_there[k], options_.refinement));
       }
     }
     RansacOptions ransac = options_.ransac;
@@ -353,8 +356,6 @@ void FeatureOdometry::match_and_estimate(const FrameFeatures& frame, const Frame
       r.keyframe_from_frame = motion.T_to_from;
     }
     if (motion.ok && options_.refine_by_reprojection) {
-      std::vector<DepthObservation> seen_here, seen_there;
-      add_pairs(frame, reference, r.matched, seen_here, seen_there);
       const PoseRefinementResult refined =
           refine_pose_by_reprojection(intrinsics_, seen_here, seen_there, motion.T_to_from,
                                       motion.inlier_mask, options_.refinement);
