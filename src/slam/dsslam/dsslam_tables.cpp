@@ -281,10 +281,35 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
   }
   table("Table 4: absolute trajectory error (ATE)", true);
   table("Table 5: translational relative pose error (RPE, frame to frame)", false);
+  const bool several = seeds.size() > 1;
+  // "k of n": the worlds of sequence s in which filtering with `method` cuts the ATE RMSE at least
+  // 10-fold, of those that ran both; the median alone hides how the worlds split.
+  const auto worlds_at_ten = [&](const std::string& s, const std::string& method) {
+    std::size_t ran = 0, at_ten = 0;
+    for (const std::uint32_t seed : seeds) {
+      const TableEntry *none = nullptr, *filtered = nullptr;
+      for (const TableEntry& e : all_worlds) {
+        if (e.sequence == s && e.seed == seed && e.method == "none") {
+          none = &e;
+        } else if (e.sequence == s && e.seed == seed && e.method == method) {
+          filtered = &e;
+        }
+      }
+      if (none && filtered) {
+        ++ran;
+        at_ten += none->ate.rmse_m >= 10 * filtered->ate.rmse_m;
+      }
+    }
+    return ran ? std::to_string(at_ten) + " of " + std::to_string(ran) : std::string("-");
+  };
   md << "## Ratios\n\n"
-     << (seeds.size() > 1 ? "Of the medians over the worlds.\n\n" : "")
-     << "| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |\n"
-        "|---|---:|---:|---:|\n";
+     << (several ? "Of the medians over the worlds; then the number of worlds in which "
+                   "filtering cuts the ATE RMSE at least 10-fold.\n\n"
+                 : "")
+     << "| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |"
+     << (several
+             ? " worlds at 10x, oracle | worlds at 10x, fp32 |\n|---|---:|---:|---:|---:|---:|\n"
+             : "\n|---|---:|---:|---:|\n");
   for (const std::string& s : sequences) {
     const TableEntry* none = find(s, "none");
     const TableEntry* oracle = find(s, "oracle");
@@ -294,9 +319,13 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
       return a && b && b->ate.rmse_m > 0 ? number(a->ate.rmse_m / b->ate.rmse_m) : "-";
     };
     md << "| " << s << " | " << ratio(none, oracle) << " | " << ratio(none, fp32) << " | "
-       << ratio(int8, fp32) << " |\n";
+       << ratio(int8, fp32) << " |";
+    if (several) {
+      md << " " << worlds_at_ten(s, "oracle") << " | " << worlds_at_ten(s, "fp32") << " |";
+    }
+    md << "\n";
   }
-  if (seeds.size() > 1) {
+  if (several) {
     md << "\n## ATE RMSE per world\n\nMetres.\n\n| Sequence | seed |";
     for (const std::string& m : methods) {
       md << " " << m << " |";

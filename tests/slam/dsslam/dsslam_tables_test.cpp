@@ -1,5 +1,5 @@
 // The DS-SLAM table's bar chart (bar heights on the log scale of the decades around the data)
-// and its medians over several worlds.
+// and its medians over several worlds, with the number of worlds at 10x.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -73,6 +73,10 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
       e.seed = world;
       e.ate = {metres(rng), metres(rng), metres(rng), metres(rng), metres(rng), 300};
       e.rpe = {metres(rng), metres(rng), metres(rng), metres(rng), metres(rng), 299};
+      // Filtering cuts the ATE 12-fold in world 5 and 3-fold in world 4; world 6 is left to chance.
+      if (e.method == "oracle" && world != 6) {
+        e.ate.rmse_m = entries.back().ate.rmse_m / (world == 5 ? 12.0 : 3.0);
+      }
       if (e.method == "none") {
         none_rmse.push_back(e.ate.rmse_m);
         none_std.push_back(e.ate.std_m);
@@ -104,6 +108,8 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
   EXPECT_NE(md.find("| walking_xyz | " + four_decimals(middle(none_rmse) / middle(oracle_rmse))),
             std::string::npos)
       << md;
+  const int at_ten = 1 + (entries[4].ate.rmse_m >= 10 * entries[5].ate.rmse_m);
+  EXPECT_NE(md.find(" | " + std::to_string(at_ten) + " of 3 | - |\n"), std::string::npos) << md;
   for (std::size_t w = 0; w < 3; ++w) {
     const std::string row =
         "| walking_xyz | " + std::to_string(entries[2 * w].seed) + " | " +
@@ -117,6 +123,7 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
   const std::vector<slam::dsslam::TableEntry> one(entries.begin(), entries.begin() + 2);
   EXPECT_EQ(slam::dsslam::median_over_worlds(one)[1].ate.rmse_m, one[1].ate.rmse_m);
   EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("per world"), std::string::npos);
+  EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("worlds at 10x"), std::string::npos);
 }
 
 }  // namespace
