@@ -265,10 +265,12 @@ glm::dmat4 camera_pose(const Scene& scene, Motion motion, double t_s, double spe
       return oriented(station + hand_sway(t, 0.0015), across, 0.002 * std::sin(1.3 * t),
                       0.002 * std::sin(1.1 * t), 0.0);
     case Motion::Xyz: {
+      // Along the three axes at one orientation, about as fast as TUM's fr3 walking_xyz (5.8 m in
+      // 28.8 s).
       const glm::dvec3 eye =
           station +
-          glm::dvec3(0.25 * std::sin(2 * kPi * t / 6.0), 0.15 * std::sin(2 * kPi * t / 4.3),
-                     0.12 * std::sin(2 * kPi * t / 5.1)) +
+          glm::dvec3(0.20 * std::sin(2 * kPi * t / 6.0), 0.12 * std::sin(2 * kPi * t / 4.3),
+                     0.095 * std::sin(2 * kPi * t / 5.1)) +
           hand_sway(t, 0.002);
       return oriented(eye, across, 0.0, 0.0, 0.0);
     }

@@ -284,11 +284,23 @@ std::vector<glm::dmat4> camera_poses(const synth::Scene& scene, synth::Motion mo
   return poses;
 }
 
-// TUM's figures for fr3 walking_halfsphere (35.81 s, 7.686 m, "a small half sphere of
-// one-meter diameter") and walking_rpy (30.61 s, 2.698 m, turned "at the same position").
-TEST(SynthWorld, HalfsphereAndRpyCamerasMoveAsTumsDo) {
+// TUM's figures for fr3 walking_xyz (28.83 s, 5.791 m, along three directions at one
+// orientation), walking_halfsphere (35.81 s, 7.686 m, "a small half sphere of one-meter
+// diameter") and walking_rpy (30.61 s, 2.698 m, turned "at the same position").
+TEST(SynthWorld, XyzHalfsphereAndRpyCamerasMoveAsTumsDo) {
   const synth::Scene scene = synth::make_scene(3);
   double speed = 0;
+  const auto xyz = camera_poses(scene, synth::Motion::Xyz, 28.83, &speed);
+  EXPECT_NEAR(speed, 5.791 / 28.83, 0.15 * 5.791 / 28.83);
+  glm::dvec3 xyz_low(xyz[0][3]), xyz_high(xyz[0][3]);
+  for (const glm::dmat4& pose : xyz) {
+    EXPECT_LT(glm::length(glm::dvec3(pose[2]) - glm::dvec3(xyz[0][2])), 1e-9);
+    xyz_low = glm::min(xyz_low, glm::dvec3(pose[3]));
+    xyz_high = glm::max(xyz_high, glm::dvec3(pose[3]));
+  }
+  const glm::dvec3 xyz_extent = xyz_high - xyz_low;
+  EXPECT_GT(std::min({xyz_extent.x, xyz_extent.y, xyz_extent.z}), 0.15);  // along every axis
+
   const auto half = camera_poses(scene, synth::Motion::Halfsphere, 35.81, &speed);
   EXPECT_NEAR(speed, 7.686 / 35.81, 0.15 * 7.686 / 35.81);
   // The sphere through the positions, by least squares on |p|^2 = 2 p.c + (r^2 - |c|^2).
