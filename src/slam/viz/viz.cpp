@@ -1,6 +1,8 @@
 #include "slam/viz/viz.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -80,6 +82,18 @@ cv::Mat montage(const std::vector<cv::Mat>& images, const std::vector<std::strin
   return out;
 }
 
+ScaleBar scale_bar_for(double extent_m) {
+  static const ScaleBar kBars[] = {{5.0, "5 m"},   {2.0, "2 m"},   {1.0, "1 m"},
+                                   {0.5, "50 cm"}, {0.2, "20 cm"}, {0.1, "10 cm"},
+                                   {0.05, "5 cm"}, {0.02, "2 cm"}, {0.01, "1 cm"}};
+  for (const ScaleBar& bar : kBars) {
+    if (bar.metres <= 0.4 * extent_m) {
+      return bar;
+    }
+  }
+  return kBars[std::size(kBars) - 1];
+}
+
 cv::Mat top_down_plan(const Eigen::Vector2d& bounds_min, const Eigen::Vector2d& bounds_max,
                       const std::vector<Footprint>& footprints, const std::vector<Path>& paths,
                       int width_px, const std::string& title) {
@@ -101,6 +115,13 @@ cv::Mat top_down_plan(const Eigen::Vector2d& bounds_min, const Eigen::Vector2d& 
     cv::fillConvexPoly(out, poly, cv::Scalar(205, 205, 205), cv::LINE_AA);
     cv::polylines(out, poly, true, cv::Scalar(140, 140, 140), 1, cv::LINE_AA);
   }
+  // The legend hangs from the top right corner, as wide as its longest name.
+  int widest_name = 0;
+  for (const Path& path : paths) {
+    widest_name = std::max(
+        widest_name, cv::getTextSize(path.name, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, nullptr).width);
+  }
+  const int legend_x = std::max(margin, width_px - 12 - widest_name - 32);
   int legend_y = 22;
   for (const Path& path : paths) {
     std::vector<cv::Point> line;
@@ -117,17 +138,21 @@ cv::Mat top_down_plan(const Eigen::Vector2d& bounds_min, const Eigen::Vector2d& 
       const cv::Point b = to_px(path.points[i] + 0.25 * path.headings[i]);
       cv::arrowedLine(out, a, b, path.color, 1, cv::LINE_AA, 0, 0.3);
     }
-    cv::line(out, {width_px - 200, legend_y - 5}, {width_px - 175, legend_y - 5}, path.color, 3);
-    cv::putText(out, path.name, {width_px - 168, legend_y}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+    cv::line(out, {legend_x, legend_y - 5}, {legend_x + 25, legend_y - 5}, path.color, 3);
+    cv::putText(out, path.name, {legend_x + 32, legend_y}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
     legend_y += 20;
   }
   cv::putText(out, title, {margin, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(30, 30, 30), 1,
               cv::LINE_AA);
-  cv::putText(out, "1 m", {margin, height_px - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  const ScaleBar bar = scale_bar_for(extent.x());
+  const int bar_x =
+      margin + 8 + cv::getTextSize(bar.label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, nullptr).width;
+  cv::putText(out, bar.label, {margin, height_px - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
-  cv::line(out, {margin + 30, height_px - 16},
-           {margin + 30 + static_cast<int>(scale), height_px - 16}, cv::Scalar(30, 30, 30), 2);
+  cv::line(out, {bar_x, height_px - 16},
+           {bar_x + static_cast<int>(std::lround(bar.metres * scale)), height_px - 16},
+           cv::Scalar(30, 30, 30), 2);
   return out;
 }
 

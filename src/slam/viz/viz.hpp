@@ -19,7 +19,7 @@ cv::Mat montage(const std::vector<cv::Mat>& images, const std::vector<std::strin
                 int columns);
 
 // A top-down plan in metres (x right, y up on the page): boxes as grey footprints, named paths as
-// coloured polylines, with a legend. `bounds_min`/`bounds_max` frame the plot.
+// coloured polylines, with a legend and a scale bar. `bounds_min`/`bounds_max` frame the plot.
 struct Footprint {
   std::vector<Eigen::Vector2d> corners;
 };
@@ -32,6 +32,14 @@ struct Path {
 cv::Mat top_down_plan(const Eigen::Vector2d& bounds_min, const Eigen::Vector2d& bounds_max,
                       const std::vector<Footprint>& footprints, const std::vector<Path>& paths,
                       int width_px, const std::string& title);
+
+// The plan's scale bar: the longest of 1, 2 or 5 times a power of ten metres (1 cm to 5 m) that
+// is at most 0.4 of the plot's width `extent_m`.
+struct ScaleBar {
+  double metres;
+  const char* label;  // "20 cm"
+};
+ScaleBar scale_bar_for(double extent_m);
 
 std::vector<std::uint8_t> encode_png(const cv::Mat& image);
 
