@@ -1,6 +1,7 @@
 // The top-down plan's scale bar and legend.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
