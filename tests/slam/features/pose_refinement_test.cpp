@@ -204,7 +204,7 @@ TEST(PoseRefinement, PinsTheTranslationThatA3dFitTradesForRotationOnAFarPatch) {
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   double fit_error = 0, refined_error = 0;
-  const int trials = 30;
+  const int trials = 120;  // the mean over 30 left the halving to chance in 1 run of 200
   for (int trial = 0; trial < trials; ++trial) {
     // Camera shake, and 80 points on a wall 4.2-4.7 m away in a 100 x 110 pixel patch: what is
     // left of a frame once the people in front of the camera are removed.
