@@ -418,11 +418,6 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
         cv::rectangle(chart, cv::Point(x, y),
                       cv::Point(x + static_cast<int>(bar) - 2, height - bottom),
                       colors[m % colors.size()], cv::FILLED);
-        char value[16];
-        const double mm = e.ate.rmse_m * 1000.0;  // millimetres: short enough for narrow bars
-        std::snprintf(value, sizeof(value), mm >= 1.0 ? "%.1f" : "%.2f", mm);
-        cv::putText(chart, value, {x, y - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.3,
-                    cv::Scalar(40, 40, 40));
         if (e.seed == 0) {  // a median over worlds: their range
           double low = e.ate.rmse_m, high = e.ate.rmse_m;
           for (const TableEntry& w : all_worlds) {
@@ -435,6 +430,17 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
           cv::line(chart, {xc, y_of(low)}, {xc, y_of(high)}, cv::Scalar(0, 0, 0), 1);
           cv::line(chart, {xc - 3, y_of(high)}, {xc + 3, y_of(high)}, cv::Scalar(0, 0, 0), 1);
         }
+        // The value on a white ground, over the range line, so that the line does not cross it.
+        char value[16];
+        const double mm = e.ate.rmse_m * 1000.0;  // millimetres: short enough for narrow bars
+        std::snprintf(value, sizeof(value), mm >= 1.0 ? "%.1f" : "%.2f", mm);
+        int baseline = 0;
+        const cv::Size text = cv::getTextSize(value, cv::FONT_HERSHEY_SIMPLEX, 0.3, 1, &baseline);
+        cv::rectangle(chart, cv::Point(x - 1, y - 5 - text.height - 1),
+                      cv::Point(x + text.width + 1, y - 5 + baseline), cv::Scalar(255, 255, 255),
+                      cv::FILLED);
+        cv::putText(chart, value, {x, y - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.3,
+                    cv::Scalar(40, 40, 40));
       }
     }
     cv::putText(chart, sequences[s], {x0, height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
