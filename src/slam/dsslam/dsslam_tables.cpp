@@ -282,22 +282,25 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
   table("Table 4: absolute trajectory error (ATE)", true);
   table("Table 5: translational relative pose error (RPE, frame to frame)", false);
   const bool several = seeds.size() > 1;
+  // One world's ATE RMSE of sequence s, by method.
+  const auto world_rmse = [&](const std::string& s, std::uint32_t seed) {
+    std::map<std::string, double> rmse;
+    for (const TableEntry& e : all_worlds) {
+      if (e.sequence == s && e.seed == seed) {
+        rmse[e.method] = e.ate.rmse_m;
+      }
+    }
+    return rmse;
+  };
   // "k of n": the worlds of sequence s in which filtering with `method` cuts the ATE RMSE at least
   // 10-fold, of those that ran both; the median alone hides how the worlds split.
   const auto worlds_at_ten = [&](const std::string& s, const std::string& method) {
     std::size_t ran = 0, at_ten = 0;
     for (const std::uint32_t seed : seeds) {
-      const TableEntry *none = nullptr, *filtered = nullptr;
-      for (const TableEntry& e : all_worlds) {
-        if (e.sequence == s && e.seed == seed && e.method == "none") {
-          none = &e;
-        } else if (e.sequence == s && e.seed == seed && e.method == method) {
-          filtered = &e;
-        }
-      }
-      if (none && filtered) {
+      std::map<std::string, double> rmse = world_rmse(s, seed);
+      if (rmse.count("none") && rmse.count(method)) {
         ++ran;
-        at_ten += none->ate.rmse_m >= 10 * filtered->ate.rmse_m;
+        at_ten += rmse["none"] >= 10 * rmse[method];
       }
     }
     return ran ? std::to_string(at_ten) + " of " + std::to_string(ran) : std::string("-");
@@ -337,12 +340,7 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     md << "---:|---:|\n";
     for (const std::string& s : sequences) {
       for (const std::uint32_t seed : seeds) {
-        std::map<std::string, double> rmse;  // this world's, by method
-        for (const TableEntry& e : all_worlds) {
-          if (e.sequence == s && e.seed == seed) {
-            rmse[e.method] = e.ate.rmse_m;
-          }
-        }
+        std::map<std::string, double> rmse = world_rmse(s, seed);
         md << "| " << s << " | " << seed << " |";
         for (const std::string& m : methods) {
           md << " " << (rmse.count(m) ? number(rmse[m]) : "-") << " |";
