@@ -67,6 +67,9 @@ class Segmenter {
   std::vector<std::string> labels() const;  // class names where the card gives them, else empty
   bool has_person() const;                  // person_probability and person_mask are filled
   bool random_weights() const;              // builtin:segnet: the masks mean nothing
+  // A model file without its <file>.json card: the card looked for and the defaults used in its
+  // place (worth telling a user: a wrong guess gives empty masks). Empty otherwise.
+  std::string missing_card_notice() const;
   SegmenterPrecision precision() const;
   int input_width() const;   // the network's input, pixels
   int input_height() const;  // (images are resized to it)

@@ -83,6 +83,9 @@ bool Segmenter::has_person() const {
 bool Segmenter::random_weights() const {
   return impl_->model().random_weights;
 }
+std::string Segmenter::missing_card_notice() const {
+  return impl_->model().missing_card_notice;
+}
 SegmenterPrecision Segmenter::precision() const {
   return impl_->precision() == cnn::Precision::Int8 ? SegmenterPrecision::Int8
                                                     : SegmenterPrecision::Fp32;

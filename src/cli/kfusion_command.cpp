@@ -45,6 +45,9 @@ std::unique_ptr<slam::ModelSegmenter> make_segmenter(vk::Context& context,
                 ": the model has no person output (one channel or a person_class in "
                 "its model card)");
   }
+  if (!model.missing_card_notice.empty() && !o.run.quiet) {
+    std::fprintf(stderr, "kfusion: note: %s\n", model.missing_card_notice.c_str());
+  }
   const cnn::Precision precision =
       o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
   std::vector<cv::Mat> calibration;

@@ -49,6 +49,9 @@ int run(SegmentOptions& o) {
     std::fprintf(stderr, "segment: %s has random weights: its masks mean nothing\n",
                  o.model.c_str());
   }
+  if (!model.missing_card_notice.empty() && !o.run.quiet) {
+    std::fprintf(stderr, "segment: note: %s\n", model.missing_card_notice.c_str());
+  }
 
   if (o.bench > 0) {
     const cv::Mat& image = first_image;

@@ -76,6 +76,7 @@ TEST(SegmenterApi, PersonNetworkFindsTheSyntheticPeopleInFp32) {
   vkslam::Segmenter segmenter(context, "builtin:person");
   EXPECT_TRUE(segmenter.has_person());
   EXPECT_FALSE(segmenter.random_weights());
+  EXPECT_EQ(segmenter.missing_card_notice(), "");
   EXPECT_EQ(segmenter.precision(), vkslam::SegmenterPrecision::Fp32);
   EXPECT_EQ(segmenter.input_width(), 160);
   EXPECT_EQ(segmenter.input_height(), 96);
@@ -95,6 +96,19 @@ TEST(SegmenterApi, PersonNetworkFindsTheSyntheticPeopleInInt8) {
   vkslam::Segmenter segmenter(context, "builtin:person", params);
   EXPECT_EQ(segmenter.precision(), vkslam::SegmenterPrecision::Int8);
   expect_people_found(segmenter, 0.3);
+  EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+TEST(SegmenterApi, AModelFileWithoutItsCardSaysWhatStandsIn) {
+  const vkslam::test::TempDir dir;
+  const fs::path model = dir / "net.onnx";
+  fs::copy_file(fs::path(VKSLAM_SOURCE_DIR) / "models/person/person_net.onnx", model);
+  vkslam::Context context(validated());
+  vkslam::Segmenter segmenter(context, model.string());
+  EXPECT_FALSE(segmenter.has_person());  // two class channels, and no card to name the person's
+  EXPECT_NE(segmenter.missing_card_notice().find("no model card " + model.string() + ".json"),
+            std::string::npos)
+      << segmenter.missing_card_notice();
   EXPECT_EQ(context.validation_messages(), 0u);
 }
 

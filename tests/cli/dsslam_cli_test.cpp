@@ -100,6 +100,13 @@ TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
                                     "--segmentation", (dir / "missing.onnx").string()}),
                         "missing.onnx");
+  // The person network without its card has two class channels and no word on which is the
+  // person's.
+  const fs::path uncarded = dir / "classes.onnx";
+  fs::copy_file(fs::path(VKSLAM_SOURCE_DIR) / "models/person/person_net.onnx", uncarded);
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
+                                    "--segmentation", uncarded.string()}),
+                        "classes.onnx: the model has no person output");
   expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
                                     "--moving-baseline", "0"}),
                         "--moving-baseline");

@@ -108,6 +108,30 @@ TEST(SegmentCli, BenchPrintsMedianMsLast) {
   EXPECT_THAT(lines.back(), testing::StartsWith("median_ms="));
 }
 
+// A model file without its card runs on guessed preprocessing; the user is told which card was
+// looked for and what was guessed, and hears nothing once the card is there.
+TEST(SegmentCli, AModelWithoutItsCardIsNamedWithTheDefaultsThatStandIn) {
+  const TempDir dir;
+  const fs::path image = *fs::directory_iterator(sequence() / "rgb");
+  const fs::path shipped = fs::path(VKSLAM_SOURCE_DIR) / "models/person/person_net.onnx";
+  const fs::path model = dir / "net.onnx";
+  fs::copy_file(shipped, model);
+  const std::vector<std::string> args = {"segment",      image.string(), "--model",
+                                         model.string(), "--out",        (dir / "out").string()};
+
+  const CommandResult bare = run_vkslam(args);
+  ASSERT_EQ(bare.exit_code, 0) << bare.err;
+  EXPECT_THAT(bare.err, HasSubstr("note: no model card " + (dir / "net.onnx.json").string()));
+  EXPECT_THAT(bare.err, HasSubstr("mean 0, scale 1/255"));
+
+  fs::path card = shipped;
+  card += ".json";
+  fs::copy_file(card, dir / "net.onnx.json");
+  const CommandResult carded = run_vkslam(args);
+  ASSERT_EQ(carded.exit_code, 0) << carded.err;
+  EXPECT_THAT(carded.err, testing::Not(HasSubstr("model card")));
+}
+
 TEST(SegmentCli, BadInputsAreOneLineAndKeepEarlierResults) {
   const TempDir dir;
   const fs::path image = *fs::directory_iterator(sequence() / "rgb");

@@ -200,7 +200,12 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   if (!oracle && !none) {
     const SegmentationModel model = load_segmentation_model(options.segmentation);
     if (!model.person()) {
-      throw Error(options.segmentation + ": the model has no person output");
+      throw Error(options.segmentation +
+                  ": the model has no person output (one channel or a person_class in its model "
+                  "card)");
+    }
+    if (!model.missing_card_notice.empty() && !options.quiet) {
+      std::fprintf(stderr, "dsslam: note: %s\n", model.missing_card_notice.c_str());
     }
     std::vector<cv::Mat> calibration;
     if (options.precision == cnn::Precision::Int8) {

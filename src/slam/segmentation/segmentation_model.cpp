@@ -83,12 +83,24 @@ void apply_model_card(const fs::path& card, SegmentationModel& m) {
 
 namespace {
 
-// Reads the model card beside `model` into `m`, if there is one.
+// Reads the model card beside `model` into `m`, or says in `m` what stands in for a missing one.
 void apply_card(const fs::path& model, SegmentationModel& m) {
   fs::path card = model;
   card += ".json";
-  if (fs::exists(card))
+  if (fs::exists(card)) {
     apply_model_card(card, m);
+    return;
+  }
+  std::string output = "class logits, with no class taken for the person";
+  if (m.network.outputs.size() == 1 && m.network.tensors[m.network.outputs[0]].shape.c == 1) {
+    output = m.options.output == cnn::OutputKind::Probability
+                 ? "a person probability (the network ends in a sigmoid)"
+                 : "a person logit";
+  }
+  m.missing_card_notice = "no model card " + card.string() +
+                          ": using RGB input in [0, 1] (mean 0, scale 1/255) and reading the "
+                          "output as " +
+                          output + "; write the card if the network wants otherwise";
 }
 
 SegmentationModel load_file(const fs::path& path, const std::string& spec) {
@@ -171,6 +183,7 @@ SegmentationModel load_segmentation_model(const std::string& spec) {
                   spec);
     m.description = name == "selfie" ? "MediaPipe selfie segmentation (TFLite, 256x256)"
                                      : "MediaPipe selfie segmentation, landscape (TFLite, 144x256)";
+    m.missing_card_notice.clear();  // MediaPipe's preprocessing is the default one
     return m;
   }
   if (name == "segnet") {

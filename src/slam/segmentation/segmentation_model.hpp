@@ -27,6 +27,9 @@ struct SegmentationModel {
   cnn::SegmenterOptions options;
   std::vector<std::string> labels;  // class names, where the card gives them
   bool random_weights = false;      // builtin:segnet: its masks mean nothing
+  // Set when a model file has no card beside it: which card was looked for and what defaults
+  // stand in for it, for the command to tell the user (a wrong guess gives empty masks).
+  std::string missing_card_notice;
   // Whether the network gives a person score: a one-channel output, or a person class.
   bool person() const;
 };
