@@ -292,27 +292,35 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     }
     return rmse;
   };
-  // "k of n": the worlds of sequence s in which filtering with `method` cuts the ATE RMSE at least
-  // 10-fold, of those that ran both; the median alone hides how the worlds split.
-  const auto worlds_at_ten = [&](const std::string& s, const std::string& method) {
-    std::size_t ran = 0, at_ten = 0;
+  // The target for sequence s: on a walking sequence filtering cuts the ATE RMSE at least
+  // 10-fold; where the people sit, it leaves it at most 10% worse.
+  const auto sitting = [](const std::string& s) { return s.rfind("sitting", 0) == 0; };
+  const auto meets_target = [&](const std::string& s, double none, double filtered) {
+    return sitting(s) ? filtered <= 1.1 * none : none >= 10 * filtered;
+  };
+  // "k of n": the worlds of sequence s in which filtering with `method` meets the target, of those
+  // that ran both; the median alone hides how the worlds split.
+  const auto worlds_at_target = [&](const std::string& s, const std::string& method) {
+    std::size_t ran = 0, met = 0;
     for (const std::uint32_t seed : seeds) {
       std::map<std::string, double> rmse = world_rmse(s, seed);
       if (rmse.count("none") && rmse.count(method)) {
         ++ran;
-        at_ten += rmse["none"] >= 10 * rmse[method];
+        met += meets_target(s, rmse["none"], rmse[method]);
       }
     }
-    return ran ? std::to_string(at_ten) + " of " + std::to_string(ran) : std::string("-");
+    return ran ? std::to_string(met) + " of " + std::to_string(ran) : std::string("-");
   };
   md << "## Ratios\n\n"
-     << (several ? "Of the medians over the worlds; then the number of worlds in which "
-                   "filtering cuts the ATE RMSE at least 10-fold.\n\n"
+     << (several ? "Of the medians over the worlds; then the number of worlds in which filtering "
+                   "meets the target: on a walking sequence it cuts the ATE RMSE at least "
+                   "10-fold (none / filtered >= 10), on sitting_static it makes it at most 10% "
+                   "worse (filtered / none <= 1.1).\n\n"
                  : "")
      << "| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |"
-     << (several
-             ? " worlds at 10x, oracle | worlds at 10x, fp32 |\n|---|---:|---:|---:|---:|---:|\n"
-             : "\n|---|---:|---:|---:|\n");
+     << (several ? " target | worlds at target, oracle | worlds at target, fp32 "
+                   "|\n|---|---:|---:|---:|---|---:|---:|\n"
+                 : "\n|---|---:|---:|---:|\n");
   for (const std::string& s : sequences) {
     const TableEntry* none = find(s, "none");
     const TableEntry* oracle = find(s, "oracle");
@@ -324,7 +332,8 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     md << "| " << s << " | " << ratio(none, oracle) << " | " << ratio(none, fp32) << " | "
        << ratio(int8, fp32) << " |";
     if (several) {
-      md << " " << worlds_at_ten(s, "oracle") << " | " << worlds_at_ten(s, "fp32") << " |";
+      md << " " << (sitting(s) ? "at most 10% worse" : "10x") << " | "
+         << worlds_at_target(s, "oracle") << " | " << worlds_at_target(s, "fp32") << " |";
     }
     md << "\n";
   }

@@ -1,5 +1,5 @@
 // The DS-SLAM table's bar chart (bar heights on the log scale of the decades around the data)
-// and its medians over several worlds, with the number of worlds at 10x.
+// and its medians over several worlds, with the number of worlds that meet the target.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -109,7 +109,8 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
             std::string::npos)
       << md;
   const int at_ten = 1 + (entries[4].ate.rmse_m >= 10 * entries[5].ate.rmse_m);
-  EXPECT_NE(md.find(" | " + std::to_string(at_ten) + " of 3 | - |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find(" | 10x | " + std::to_string(at_ten) + " of 3 | - |\n"), std::string::npos)
+      << md;
   for (std::size_t w = 0; w < 3; ++w) {
     const std::string row =
         "| walking_xyz | " + std::to_string(entries[2 * w].seed) + " | " +
@@ -123,7 +124,39 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
   const std::vector<slam::dsslam::TableEntry> one(entries.begin(), entries.begin() + 2);
   EXPECT_EQ(slam::dsslam::median_over_worlds(one)[1].ate.rmse_m, one[1].ate.rmse_m);
   EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("per world"), std::string::npos);
-  EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("worlds at 10x"), std::string::npos);
+  EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("worlds at target"), std::string::npos);
+}
+
+// Where the people sit, the target is not 10x but to make things at most 10% worse.
+TEST(DsslamTables, SittingWorldsMeetTheirTargetWhenFilteringCostsAtMostTenPercent) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> metres(0.001, 0.5), cost(0.8, 1.4);
+  // Filtering costs 5% in world 1 and 20% in world 2; world 3's cost is left to chance.
+  std::vector<slam::dsslam::TableEntry> entries;
+  double none3 = 0, fp32_3 = 0;
+  for (const std::uint32_t world : {1u, 2u, 3u}) {
+    const double none = metres(rng);
+    const double fp32 = none * (world == 1 ? 1.05 : world == 2 ? 1.2 : cost(rng));
+    if (world == 3) {
+      none3 = none;
+      fp32_3 = fp32;
+    }
+    for (const auto& [method, rmse] : {std::pair{"none", none}, std::pair{"fp32", fp32}}) {
+      slam::dsslam::TableEntry e;
+      e.sequence = "sitting_static";
+      e.method = method;
+      e.seed = world;
+      e.ate.rmse_m = rmse;
+      entries.push_back(e);
+    }
+  }
+  const int met = 1 + (fp32_3 <= 1.1 * none3);
+  const std::string md = slam::dsslam::format_tables_markdown(entries);
+  EXPECT_NE(md.find(" | at most 10% worse | - | " + std::to_string(met) + " of 3 |\n"),
+            std::string::npos)
+      << md;
 }
 
 }  // namespace
