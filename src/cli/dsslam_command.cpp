@@ -7,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "cli/dataset_options.hpp"
+#include "cli/odometry_options.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/dsslam/dsslam_run.hpp"
 #include "util/error.hpp"
@@ -21,6 +22,7 @@ struct DsslamOptions {
   std::string precision = "fp32";
   std::string moving_test = "auto";
   slam::dsslam::DsslamRunOptions run;
+  OdometryFlags odometry_flags;
   bool json = false;
 };
 
@@ -29,6 +31,7 @@ nlohmann::json stats(const slam::ErrorStatistics& s) {
 }
 
 int run(DsslamOptions& o) {
+  apply_odometry_flags(o.odometry_flags, o.run.odometry);
   o.run.precision = o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
   o.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
   o.run.quiet = o.run.quiet || o.json;
@@ -149,21 +152,8 @@ const Registration registration{{
                      "The mask expansion's threshold on the mean-filtered mask")
           ->check(CLI::Range(0.0f, 1.0f))
           ->capture_default_str();
-      app.add_option("--keyframe-inliers", r.odometry.keyframe_min_inliers,
-                     "Inliers under which the frame becomes the keyframe")
-          ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
-          ->capture_default_str();
-      app.add_option("--guided-radius", r.odometry.guided_radius_px,
-                     "Match within this radius (px) of where the constant-velocity motion puts "
-                     "each keypoint in the keyframe (0: against the whole keyframe)")
-          ->check(CLI::Range(0.0, 1000.0))
-          ->capture_default_str();
-      app.add_option("--recent-keyframes", r.odometry.recent_keyframes,
-                     "Keyframes tracked, the current one included: each pose is refined "
-                     "against all of them, and one is reused before a new one is made (1: the "
-                     "current keyframe only)")
-          ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
-          ->capture_default_str();
+      add_odometry_options(app, r.odometry, o->odometry_flags);
+      app.add_option("--seed", r.odometry.ransac.seed, "RANSAC random seed")->capture_default_str();
       app.add_option("--nfeatures", r.orb.features, "ORB keypoints per frame at most")
           ->check(CLI::Range(10, 100000))
           ->capture_default_str();

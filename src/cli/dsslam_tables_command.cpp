@@ -4,6 +4,7 @@
 
 #include "cli/command.hpp"
 #include "cli/number_list.hpp"
+#include "cli/odometry_options.hpp"
 #include "slam/dsslam/dsslam_tables.hpp"
 #include "util/error.hpp"
 
@@ -16,6 +17,7 @@ struct TablesCommandOptions {
   std::string moving_test = "auto";
   std::string clothes = "patterned";
   slam::dsslam::TablesOptions tables;
+  OdometryFlags odometry_flags;
   bool json = false;
 };
 
@@ -23,6 +25,7 @@ int run(TablesCommandOptions& o) {
   if (o.out.empty()) {
     throw Error("--out: an output folder is required");
   }
+  apply_odometry_flags(o.odometry_flags, o.tables.run.odometry);
   o.tables.sequences = o.sequences;
   o.tables.methods = o.methods;
   o.tables.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
@@ -82,10 +85,7 @@ const Registration registration{{
                      "frame (1: the previous frame, as DS-SLAM)")
           ->check(CLI::Range(std::uint32_t{1}, std::uint32_t{1000}))
           ->capture_default_str();
-      app.add_option("--recent-keyframes", o->tables.run.odometry.recent_keyframes,
-                     "Keyframes tracked, as vkslam dsslam's")
-          ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
-          ->capture_default_str();
+      add_odometry_options(app, o->tables.run.odometry, o->odometry_flags);
       app.add_flag("--quiet", o->tables.quiet, "No progress on stderr");
       app.add_flag("--json", o->json, "Print tables.json");
       return [o] { return run(*o); };

@@ -8,6 +8,7 @@
 #include "cli/command.hpp"
 #include "cli/dataset_options.hpp"
 #include "cli/number_list.hpp"
+#include "cli/odometry_options.hpp"
 #include "slam/datasets/dataset.hpp"
 #include "slam/features/opencv_frontend.hpp"
 #include "slam/features/orbvo_run.hpp"
@@ -28,8 +29,7 @@ struct OrbvoOptions {
   slam::MatchOptions match;
   slam::OrbvoRunOptions run;
   bool no_cross_check = false;
-  bool unweighted = false;
-  bool metric_ransac = false;
+  OdometryFlags odometry_flags;
   bool json = false;
 };
 
@@ -48,13 +48,8 @@ std::unique_ptr<slam::FeatureFrontend> make_frontend(const OrbvoOptions& o,
 }
 
 int run(OrbvoOptions& o) {
-  if (o.run.odometry.max_depth_m <= o.run.odometry.min_depth_m) {
-    throw Error("--max-depth " + std::to_string(o.run.odometry.max_depth_m) +
-                ": must be more than --min-depth " + std::to_string(o.run.odometry.min_depth_m));
-  }
+  apply_odometry_flags(o.odometry_flags, o.run.odometry);
   o.match.cross_check = !o.no_cross_check;
-  o.run.odometry.weight_by_depth_noise = !o.unweighted;
-  o.run.odometry.ransac_by_sensor_noise = !o.metric_ransac;
   o.run.quiet = o.run.quiet || o.json;
   const auto dataset = slam::open_dataset(o.dataset, o.format);
   if (!o.camera.empty()) {
@@ -156,51 +151,8 @@ const Registration registration{{
           ->check(CLI::Range(0, 256))
           ->capture_default_str();
       app.add_flag("--no-cross-check", o->no_cross_check, "Keep matches that are not mutual");
-      app.add_flag("--metric-ransac", o->metric_ransac,
-                   "RANSAC's inliers within --inlier-threshold metres, not within each pair's "
-                   "pixel and depth noise by chi-square");
-      app.add_option("--inlier-threshold", d.ransac.inlier_threshold_m,
-                     "RANSAC inlier distance in metres, with --metric-ransac")
-          ->check(CLI::Range(0.001, 1.0))
-          ->capture_default_str();
-      app.add_option("--ransac-iterations", d.ransac.max_iterations, "RANSAC iterations at most")
-          ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
-          ->capture_default_str();
+      add_odometry_options(app, d, o->odometry_flags);
       app.add_option("--seed", d.ransac.seed, "RANSAC random seed")->capture_default_str();
-      app.add_option("--min-inliers", d.min_inliers, "Inliers under which a frame is lost")
-          ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
-          ->capture_default_str();
-      app.add_option("--keyframe-inliers", d.keyframe_min_inliers,
-                     "Inliers under which the frame becomes the keyframe")
-          ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
-          ->capture_default_str();
-      app.add_option("--recent-keyframes", d.recent_keyframes,
-                     "Keyframes tracked, the current one included: each pose is refined "
-                     "against all of them, and one is reused before a new one is made (1: the "
-                     "current keyframe only)")
-          ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
-          ->capture_default_str();
-      app.add_option("--keyframe-translation", d.keyframe_max_translation_m,
-                     "Metres from the keyframe beyond which the frame becomes the keyframe")
-          ->check(CLI::Range(0.0, 100.0))
-          ->capture_default_str();
-      app.add_option("--keyframe-rotation", d.keyframe_max_rotation_deg,
-                     "Degrees from the keyframe beyond which the frame becomes the keyframe")
-          ->check(CLI::Range(0.0, 180.0))
-          ->capture_default_str();
-      app.add_option("--min-depth", d.min_depth_m, "Keypoints nearer than this have no depth")
-          ->check(CLI::Range(0.0, 100.0))
-          ->capture_default_str();
-      app.add_option("--max-depth", d.max_depth_m, "Keypoints farther than this have no depth")
-          ->check(CLI::Range(0.01, 100.0))
-          ->capture_default_str();
-      app.add_option("--depth-edge", d.max_depth_step,
-                     "Keypoints whose 3x3 depth varies by more than this fraction are not used "
-                     "(0: keep them)")
-          ->check(CLI::Range(0.0, 10.0))
-          ->capture_default_str();
-      app.add_flag("--unweighted", o->unweighted,
-                   "Plain Umeyama refinement (not weighted by the depth noise model)");
       app.add_option("--camera", o->camera,
                      "fx,fy,cx,cy at the image size (default: the dataset's)");
       app.add_option("--frames", o->run.max_frames, "Process at most N frames (0: all)")

@@ -47,6 +47,24 @@ TEST(DsslamCli, WritesItsOutputsAndJson) {
   }
 }
 
+// The odometry's options are orbvo's: a metric RANSAC threshold of 1 mm, under the depth noise,
+// leaves too few inliers to track.
+TEST(DsslamCli, TheOdometryOptionsReachTheTracker) {
+  const TempDir dir;
+  const fs::path seq = synth(dir, 6);
+  const auto lost = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {
+        "dsslam",         "--dataset", seq.string(), "--out", (dir / "out").string(),
+        "--segmentation", "none",      "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CommandResult r = run_vkslam(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out).at("lost").get<int>() : -1;
+  };
+  EXPECT_EQ(lost({}), 0);
+  EXPECT_EQ(lost({"--metric-ransac", "--inlier-threshold", "0.001"}), 5);
+}
+
 TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
   const TempDir dir;
   const fs::path out = dir / "tables";
@@ -107,6 +125,9 @@ TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
                                     "--segmentation", uncarded.string()}),
                         "classes.onnx: the model has no person output");
+  expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
+                                    "--max-depth", "0.05"}),
+                        "--max-depth");
   expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
                                     "--moving-baseline", "0"}),
                         "--moving-baseline");

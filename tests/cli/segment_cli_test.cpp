@@ -22,7 +22,7 @@ using testing::HasSubstr;
 const fs::path& sequence() {
   static const TempDir dir;
   static const fs::path seq = [] {
-    const fs::path p = dir / "seq";
+    fs::path p = dir / "seq";
     const CommandResult r =
         run_vkslam({"synth", "--out", p.string(), "--frames", "3", "--width", "320", "--height",
                     "240", "--people", "2", "--motion", "static", "--seed", "7", "--quiet"});
@@ -65,8 +65,9 @@ TEST(SegmentCli, PersonNetworkFindsThePeopleOfTheSyntheticWorld) {
   ASSERT_EQ(ious.size(), 3u);
   ASSERT_GT(person_pixels, 0) << "the people must be in view for the test to mean anything";
   double mean = 0;
-  for (double v : ious)
+  for (double v : ious) {
     mean += v / 3;
+  }
   // The shipped model's held-out IoU is in models/person/training_log.txt; this only guards
   // against a broken import or preprocessing, which gives near 0.
   EXPECT_GT(mean, 0.4);

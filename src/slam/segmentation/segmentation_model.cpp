@@ -20,18 +20,21 @@ namespace fs = std::filesystem;
 constexpr const char* kBuiltin = "builtin:";
 
 std::string lower(std::string s) {
-  for (char& c : s)
+  for (char& c : s) {
     c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
   return s;
 }
 
 bool ends_in_sigmoid(const cnn::Network& network) {
-  if (network.outputs.size() != 1)
+  if (network.outputs.size() != 1) {
     return false;
+  }
   for (const cnn::Layer& layer : network.layers) {
     for (int t : layer.outputs) {
-      if (t == network.outputs[0])
+      if (t == network.outputs[0]) {
         return layer.activation == cnn::Activation::Sigmoid;
+      }
     }
   }
   return false;
@@ -50,12 +53,15 @@ std::array<float, 3> three_numbers(const nlohmann::json& j, const char* key, con
 void apply_model_card(const fs::path& card, SegmentationModel& m) {
   try {
     const nlohmann::json j = nlohmann::json::parse(util::read_text(card));
-    if (j.contains("description"))
+    if (j.contains("description")) {
       m.description = j.at("description").get<std::string>();
-    if (j.contains("mean"))
+    }
+    if (j.contains("mean")) {
       m.options.preprocessing.mean = three_numbers(j, "mean", card);
-    if (j.contains("scale"))
+    }
+    if (j.contains("scale")) {
       m.options.preprocessing.scale = three_numbers(j, "scale", card);
+    }
     if (j.contains("channels")) {
       const std::string order = j.at("channels").get<std::string>();
       if (order != "rgb" && order != "bgr") {
@@ -72,10 +78,12 @@ void apply_model_card(const fs::path& card, SegmentationModel& m) {
       m.options.output =
           output == "probability" ? cnn::OutputKind::Probability : cnn::OutputKind::Logits;
     }
-    if (j.contains("person_class"))
+    if (j.contains("person_class")) {
       m.options.person_class = j.at("person_class").get<int>();
-    if (j.contains("labels"))
+    }
+    if (j.contains("labels")) {
       m.labels = j.at("labels").get<std::vector<std::string>>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(card.string() + ": not a valid model card (" + e.what() + ")");
   }
@@ -125,7 +133,7 @@ SegmentationModel load_file(const fs::path& path, const std::string& spec) {
 }
 
 fs::path fetched(const std::string& file, const std::string& name) {
-  const fs::path path = model_cache_dir() / "mediapipe-selfie-segmentation" / file;
+  fs::path path = model_cache_dir() / "mediapipe-selfie-segmentation" / file;
   if (!fs::exists(path)) {
     throw Error("builtin:" + name + ": " + path.string() +
                 " is missing; run scripts/fetch-models (needs npm and the network)");
@@ -136,8 +144,9 @@ fs::path fetched(const std::string& file, const std::string& name) {
 }  // namespace
 
 bool SegmentationModel::person() const {
-  if (network.outputs.size() != 1)
+  if (network.outputs.size() != 1) {
     return false;
+  }
   const int out = network.outputs[0];
   const int channels = network.tensors[out].shape.c;
   return channels == 1 || options.person_class >= 0;
@@ -150,14 +159,16 @@ const std::vector<std::string>& builtin_model_names() {
 }
 
 fs::path shipped_model_dir() {
-  if (const char* dir = std::getenv("VKSLAM_MODEL_DIR"); dir && *dir)
+  if (const char* dir = std::getenv("VKSLAM_MODEL_DIR"); dir && *dir) {
     return dir;
+  }
   return vk::shader_dir().parent_path() / "models";
 }
 
 fs::path model_cache_dir() {
-  if (const char* dir = std::getenv("VKSLAM_MODEL_CACHE"); dir && *dir)
+  if (const char* dir = std::getenv("VKSLAM_MODEL_CACHE"); dir && *dir) {
     return dir;
+  }
   if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
     return fs::path(xdg) / "vkslam" / "models";
   }
@@ -196,8 +207,9 @@ SegmentationModel load_segmentation_model(const std::string& spec) {
     return m;
   }
   std::string known;
-  for (const std::string& n : builtin_model_names())
+  for (const std::string& n : builtin_model_names()) {
     known += (known.empty() ? "" : ", ") + n;
+  }
   throw Error(spec + ": unknown built-in model (known: " + known + ")");
 }
 
