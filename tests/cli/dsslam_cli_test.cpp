@@ -4,10 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -65,12 +67,51 @@ TEST(DsslamCli, TheOdometryOptionsReachTheTracker) {
   EXPECT_EQ(lost({"--metric-ransac", "--inlier-threshold", "0.001"}), 5);
 }
 
+// An entry's shares of the people, from its run's frames as timings.csv lists them: the median
+// share of the keypoints on people, the mean share of the inliers, and the frames with more than
+// a quarter of the inliers on people.
+void expect_people_shares_of_the_run(const fs::path& timings, const nlohmann::json& people) {
+  const std::vector<std::string> lines = non_empty_lines(slurp(timings));
+  ASSERT_GT(lines.size(), 1u);
+  std::map<std::string, std::size_t> column;
+  std::vector<std::string> names = split(lines[0], ',');
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    column[names[k]] = k;
+  }
+  std::vector<double> keypoint_shares, inlier_shares;
+  int resting = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> cells = split(lines[i], ',');
+    const double keypoints = std::stod(cells.at(column.at("keypoints")));
+    const double inliers = std::stod(cells.at(column.at("inliers")));
+    if (keypoints > 0) {
+      keypoint_shares.push_back(std::stod(cells.at(column.at("keypoints_on_people"))) / keypoints);
+    }
+    if (inliers > 0) {
+      inlier_shares.push_back(std::stod(cells.at(column.at("inliers_on_people"))) / inliers);
+      resting += inlier_shares.back() > 0.25;
+    }
+  }
+  ASSERT_FALSE(keypoint_shares.empty());
+  std::sort(keypoint_shares.begin(), keypoint_shares.end());
+  const std::size_t n = keypoint_shares.size();
+  const double median =
+      n % 2 ? keypoint_shares[n / 2] : (keypoint_shares[n / 2 - 1] + keypoint_shares[n / 2]) / 2;
+  double mean = 0;
+  for (const double share : inlier_shares) {
+    mean += share / static_cast<double>(inlier_shares.size());
+  }
+  EXPECT_NEAR(people.at("keypoints_share").get<double>(), median, 1e-12) << timings;
+  EXPECT_NEAR(people.at("inliers_share").get<double>(), mean, 1e-12) << timings;
+  EXPECT_EQ(people.at("frames_resting").get<int>(), resting) << timings;
+}
+
 TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
   const TempDir dir;
   const fs::path out = dir / "tables";
   const CommandResult r =
-      run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "64",
-                  "--height", "48", "--sequences", "walking_static", "--methods", "none,oracle",
+      run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "160",
+                  "--height", "120", "--sequences", "walking_static", "--methods", "none,oracle",
                   "--seed", "3", "--seeds", "2", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
@@ -81,18 +122,21 @@ TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
     const int seed = e.at("seed").get<int>();
     EXPECT_TRUE(seed == 3 || seed == 4) << e;
     const std::string world = "walking_static_seed" + std::to_string(seed);
-    // Each entry's ATE is its own run's, as `vkslam eval` finds it against its world's truth.
+    // Each entry's ATE is its own run's, as `vkslam eval` finds it against its world's truth
+    // (from the trajectory as written, to the file's digits).
     const CommandResult eval = run_vkslam(
         {"eval", "--gt", (out / "sequences" / world / "groundtruth.txt").string(), "--est",
          (out / "runs" / world / e.at("method").get<std::string>() / "trajectory.txt").string(),
          "--json"});
     ASSERT_EQ(eval.exit_code, 0) << eval.err;
     EXPECT_NEAR(nlohmann::json::parse(eval.out).at("ate").at("rmse").get<double>(),
-                e.at("ate").at("rmse").get<double>(), 1e-12)
+                e.at("ate").at("rmse").get<double>(), 1e-8)
         << e;
     if (e.at("method") == "none") {
       none_rmse.push_back(e.at("ate").at("rmse").get<double>());
     }
+    expect_people_shares_of_the_run(
+        out / "runs" / world / e.at("method").get<std::string>() / "timings.csv", e.at("people"));
   }
   ASSERT_EQ(none_rmse.size(), 2u);
   // The median of two worlds is their mean.

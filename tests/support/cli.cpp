@@ -61,6 +61,15 @@ std::vector<std::string> non_empty_lines(const std::string& text) {
   return lines;
 }
 
+std::vector<std::string> split(const std::string& line, char separator) {
+  std::vector<std::string> fields;
+  std::stringstream ss(line);
+  for (std::string field; std::getline(ss, field, separator);) {
+    fields.push_back(field);
+  }
+  return fields;
+}
+
 std::string join_lines(const std::vector<std::string>& lines) {
   std::string text;
   for (const std::string& line : lines) {

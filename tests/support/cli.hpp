@@ -27,6 +27,8 @@ void spit(const std::filesystem::path& path, const std::string& text);
 std::vector<std::string> lines_of(const std::string& text);
 std::vector<std::string> non_empty_lines(const std::string& text);
 std::string join_lines(const std::vector<std::string>& lines);
+// The fields of one line (a CSV row, a TUM trajectory line), empty fields kept.
+std::vector<std::string> split(const std::string& line, char separator);
 
 // Exactly one line on stderr, ending in a newline and naming `what`, exit code 2, nothing on
 // stdout, no validation message and no internal error.

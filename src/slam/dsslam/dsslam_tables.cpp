@@ -27,6 +27,12 @@ std::string number(double v) {
   return text;
 }
 
+std::string percent(double share) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f%%", 100.0 * share);
+  return text;
+}
+
 nlohmann::json stats_json(const ErrorStatistics& s) {
   return {{"rmse", s.rmse_m}, {"mean", s.mean_m}, {"median", s.median_m}, {"std", s.std_m}};
 }
@@ -153,7 +159,8 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
           throw Error(name + ": the synthetic sequence has no ground truth");
         }
         entries.push_back({s.name, m, seed, r.evaluation->ate, r.evaluation->rpe, r.frames,
-                           r.tracked, r.lost, r.wall_s});
+                           r.tracked, r.lost, r.wall_s, r.median_share_of_keypoints_on_people,
+                           r.mean_share_of_inliers_on_people, r.frames_resting_on_people});
       }
     }
   }
@@ -213,6 +220,10 @@ std::vector<TableEntry> median_over_worlds(const std::vector<TableEntry>& entrie
           static_cast<std::uint32_t>(median_of([](const TableEntry& e) { return e.tracked; }));
       m.lost = static_cast<std::uint32_t>(median_of([](const TableEntry& e) { return e.lost; }));
       m.wall_s = median_of([](const TableEntry& e) { return e.wall_s; });
+      m.keypoints_on_people = median_of([](const TableEntry& e) { return e.keypoints_on_people; });
+      m.inliers_on_people = median_of([](const TableEntry& e) { return e.inliers_on_people; });
+      m.frames_resting_on_people = static_cast<std::uint32_t>(
+          median_of([](const TableEntry& e) { return e.frames_resting_on_people; }));
       out.push_back(m);
     }
   }
@@ -282,13 +293,20 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
   table("Table 4: absolute trajectory error (ATE)", true);
   table("Table 5: translational relative pose error (RPE, frame to frame)", false);
   const bool several = seeds.size() > 1;
-  // One world's ATE RMSE of sequence s, by method.
-  const auto world_rmse = [&](const std::string& s, std::uint32_t seed) {
-    std::map<std::string, double> rmse;
+  // One world's entries of sequence s, and their ATE RMSE, by method.
+  const auto world_entries = [&](const std::string& s, std::uint32_t seed) {
+    std::map<std::string, const TableEntry*> by_method;
     for (const TableEntry& e : all_worlds) {
       if (e.sequence == s && e.seed == seed) {
-        rmse[e.method] = e.ate.rmse_m;
+        by_method[e.method] = &e;
       }
+    }
+    return by_method;
+  };
+  const auto world_rmse = [&](const std::string& s, std::uint32_t seed) {
+    std::map<std::string, double> rmse;
+    for (const auto& [method, e] : world_entries(s, seed)) {
+      rmse[method] = e->ate.rmse_m;
     }
     return rmse;
   };
@@ -338,15 +356,20 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     md << "\n";
   }
   if (several) {
-    md << "\n## ATE RMSE per world\n\nMetres.\n\n| Sequence | seed |";
+    md << "\n## ATE RMSE per world\n\nMetres; then, by the world's person masks in the run "
+          "without filtering, the median share of the keypoints that lie on people, the mean "
+          "share of the tracking inliers that do, and the frames whose pose rests on people "
+          "(more than a quarter of the inliers on them): what tells a world whose walkers drag "
+          "the pose.\n\n| Sequence | seed |";
     for (const std::string& m : methods) {
       md << " " << m << " |";
     }
-    md << " none / oracle | none / fp32 |\n|---|---:|";
+    md << " none / oracle | none / fp32 | keypoints on people | inliers on people | frames "
+          "resting on people |\n|---|---:|";
     for (std::size_t k = 0; k < methods.size(); ++k) {
       md << "---:|";
     }
-    md << "---:|---:|\n";
+    md << "---:|---:|---:|---:|---:|\n";
     for (const std::string& s : sequences) {
       for (const std::uint32_t seed : seeds) {
         std::map<std::string, double> rmse = world_rmse(s, seed);
@@ -357,7 +380,16 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
         const auto ratio = [&](const std::string& a, const std::string& b) {
           return rmse.count(a) && rmse.count(b) && rmse[b] > 0 ? number(rmse[a] / rmse[b]) : "-";
         };
-        md << " " << ratio("none", "oracle") << " | " << ratio("none", "fp32") << " |\n";
+        md << " " << ratio("none", "oracle") << " | " << ratio("none", "fp32") << " |";
+        const auto by_method = world_entries(s, seed);
+        const auto none = by_method.find("none");
+        if (none == by_method.end()) {
+          md << " - | - | - |\n";
+        } else {
+          md << " " << percent(none->second->keypoints_on_people) << " | "
+             << percent(none->second->inliers_on_people) << " | "
+             << none->second->frames_resting_on_people << " |\n";
+        }
       }
     }
   }
@@ -375,7 +407,11 @@ nlohmann::json tables_json(const std::vector<TableEntry>& entries) {
                     {"frames", e.frames},
                     {"tracked", e.tracked},
                     {"lost", e.lost},
-                    {"wall_s", e.wall_s}});
+                    {"wall_s", e.wall_s},
+                    {"people",
+                     {{"keypoints_share", e.keypoints_on_people},
+                      {"inliers_share", e.inliers_on_people},
+                      {"frames_resting", e.frames_resting_on_people}}}});
   }
   return list;
 }

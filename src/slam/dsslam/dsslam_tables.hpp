@@ -45,6 +45,11 @@ struct TableEntry {
   ErrorStatistics ate, rpe;
   std::uint32_t frames = 0, tracked = 0, lost = 0;
   double wall_s = 0;
+  // By the world's person masks (DsslamRunSummary): the median share of the extracted keypoints
+  // on people, the mean share of the tracking inliers on them, and the frames whose pose rests on
+  // them (more than a quarter of the inliers); what tells a world whose walkers drag the pose.
+  double keypoints_on_people = 0, inliers_on_people = 0;
+  std::uint32_t frames_resting_on_people = 0;
 };
 
 // Renders the sequences into out/sequences/, runs every method into out/runs/<sequence>/<method>/

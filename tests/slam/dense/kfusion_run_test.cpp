@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -47,21 +46,12 @@ constexpr double kMuM = 0.1;
 // the alignment) is about 8 cm.
 constexpr double kAteBoundM = 0.02;
 
-std::vector<std::string> split(const std::string& line, char separator) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  for (std::string field; std::getline(ss, field, separator);) {
-    fields.push_back(field);
-  }
-  return fields;
-}
-
 // The depth timestamps of a TUM folder, read straight from depth.txt.
 std::vector<double> depth_timestamps(const fs::path& dir) {
   std::vector<double> stamps;
   for (const std::string& line : test::non_empty_lines(test::slurp(dir / "depth.txt"))) {
     if (line[0] != '#') {
-      stamps.push_back(std::stod(split(line, ' ').at(0)));
+      stamps.push_back(std::stod(test::split(line, ' ').at(0)));
     }
   }
   return stamps;
@@ -184,7 +174,7 @@ TEST(KfusionRun, WritesOutputsThatParse) {
   // the kernel columns.
   const std::vector<std::string> rows = test::non_empty_lines(test::slurp(out / "timings.csv"));
   ASSERT_EQ(rows.size(), kFrames + 1);
-  const std::vector<std::string> header = split(rows[0], ',');
+  const std::vector<std::string> header = test::split(rows[0], ',');
   ASSERT_FALSE(header.empty());
   EXPECT_EQ(header.front(), "frame");
   EXPECT_EQ(header.back(), "total_ms");
@@ -193,7 +183,7 @@ TEST(KfusionRun, WritesOutputsThatParse) {
         << kernel << " missing from " << rows[0];
   }
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    const std::vector<std::string> fields = split(rows[i], ',');
+    const std::vector<std::string> fields = test::split(rows[i], ',');
     ASSERT_EQ(fields.size(), header.size()) << rows[i];
     EXPECT_EQ(std::stoul(fields[0]), i - 1);
     double sum = 0;

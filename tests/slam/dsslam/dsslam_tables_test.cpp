@@ -57,11 +57,18 @@ std::string four_decimals(double v) {
   return text;
 }
 
+std::string one_decimal(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f", v);
+  return text;
+}
+
 TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed) {
   const unsigned seed = std::random_device{}();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> metres(0.001, 0.5);
+  std::uniform_real_distribution<double> metres(0.001, 0.5), share(0.0, 1.0);
+  std::uniform_int_distribution<std::uint32_t> frames_resting(0, 300);
   // Three worlds (seeds 4, 5, 6) of one sequence and two methods, in an order that is not sorted.
   std::vector<slam::dsslam::TableEntry> entries;
   std::vector<double> none_rmse, none_std, oracle_rmse, none_rpe_median;
@@ -78,6 +85,9 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
         e.ate.rmse_m = entries.back().ate.rmse_m / (world == 5 ? 12.0 : 3.0);
       }
       if (e.method == "none") {
+        e.keypoints_on_people = share(rng);
+        e.inliers_on_people = share(rng);
+        e.frames_resting_on_people = frames_resting(rng);
         none_rmse.push_back(e.ate.rmse_m);
         none_std.push_back(e.ate.std_m);
         none_rpe_median.push_back(e.rpe.median_m);
@@ -116,7 +126,10 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
         "| walking_xyz | " + std::to_string(entries[2 * w].seed) + " | " +
         four_decimals(entries[2 * w].ate.rmse_m) + " | " +
         four_decimals(entries[2 * w + 1].ate.rmse_m) + " | " +
-        four_decimals(entries[2 * w].ate.rmse_m / entries[2 * w + 1].ate.rmse_m) + " |";
+        four_decimals(entries[2 * w].ate.rmse_m / entries[2 * w + 1].ate.rmse_m) + " | - | " +
+        one_decimal(100 * entries[2 * w].keypoints_on_people) + "% | " +
+        one_decimal(100 * entries[2 * w].inliers_on_people) + "% | " +
+        std::to_string(entries[2 * w].frames_resting_on_people) + " |\n";
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   }
 

@@ -5,7 +5,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,15 +25,6 @@ namespace fs = std::filesystem;
 constexpr std::uint32_t kFrames = 30;
 constexpr std::uint32_t kWidth = 320, kHeight = 240;
 constexpr double kAteBoundM = 0.02;  // see feature_odometry_test.cpp
-
-std::vector<std::string> split(const std::string& line, char separator) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  for (std::string field; std::getline(ss, field, separator);) {
-    fields.push_back(field);
-  }
-  return fields;
-}
 
 fs::path write_sequence(const test::TempDir& dir, std::uint32_t frames) {
   synth::WorldConfig config;
@@ -83,13 +73,13 @@ TEST(OrbvoRun, WritesTrajectoryTimingsAndReport) {
   // timings.csv: the header and a row a frame, the keyframe flag set on the first.
   const std::vector<std::string> rows = test::non_empty_lines(test::slurp(out / "timings.csv"));
   ASSERT_EQ(rows.size(), kFrames + 1);
-  const std::vector<std::string> header = split(rows[0], ',');
+  const std::vector<std::string> header = test::split(rows[0], ',');
   for (const char* column :
        {"extract_ms", "match_ms", "ransac_ms", "total_ms", "inliers", "keyframe"}) {
     EXPECT_NE(std::find(header.begin(), header.end(), column), header.end()) << column;
   }
-  EXPECT_EQ(split(rows[1], ',').back(), "1");
-  EXPECT_EQ(split(rows[1], ',').size(), header.size());
+  EXPECT_EQ(test::split(rows[1], ',').back(), "1");
+  EXPECT_EQ(test::split(rows[1], ',').size(), header.size());
   const std::string report = test::slurp(out / "report.html");
   EXPECT_NE(report.find("ATE"), std::string::npos);
   EXPECT_NE(report.find("data:image/png;base64"), std::string::npos);
