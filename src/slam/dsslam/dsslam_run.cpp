@@ -91,6 +91,7 @@ struct FrameRow {
   double timestamp = 0;
   double moving_check_ms = 0, extract_ms = 0, wait_ms = 0, removal_ms = 0, match_ms = 0,
          ransac_ms = 0, track_ms = 0, frame_ms = 0;
+  double moving_corners_ms = 0, moving_flow_ms = 0, moving_models_ms = 0;  // of the check
   double segment_start_ms = 0, segment_end_ms = 0, segment_ms = 0, segment_gpu_ms = 0,
          overlap_ms = 0, expansion_gpu_ms = 0;
   std::size_t corners = 0, tracked_points = 0, moving_points = 0, regions = 0, dynamic_regions = 0,
@@ -278,6 +279,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       moving = moving_consistency_check(earlier_grays.front(), gray, options.moving);
     }
     row.moving_check_ms = ms_between(track_start, Clock::now());
+    row.moving_corners_ms = moving.corners_ms;
+    row.moving_flow_ms = moving.flow_ms;
+    row.moving_models_ms = moving.models_ms;
     row.corners = moving.corners;
     row.tracked_points = moving.previous.size();
     const std::vector<cv::Point2f> moving_points = moving.moving_points();
@@ -395,7 +399,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   summary.keyframes = static_cast<std::uint32_t>(odometry.keyframes());
 
   std::ostringstream csv;
-  csv << "frame,timestamp,moving_check_ms,extract_ms,wait_ms,removal_ms,match_ms,ransac_ms,"
+  csv << "frame,timestamp,moving_check_ms,moving_corners_ms,moving_flow_ms,moving_models_ms,"
+         "extract_ms,wait_ms,removal_ms,match_ms,ransac_ms,"
          "track_ms,segment_start_ms,segment_end_ms,segment_ms,segment_gpu_ms,overlap_ms,"
          "expansion_gpu_ms,frame_ms,corners,tracked_points,moving_model,moving_points,regions,"
          "dynamic_regions,keypoints,removed,with_depth,inliers,inliers_on_people,"
@@ -403,11 +408,13 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   std::map<std::string, std::vector<double>> series;
   for (const FrameRow& w : rows) {
     csv << w.frame << "," << timestamp_name(w.timestamp) << "," << number(w.moving_check_ms) << ","
-        << number(w.extract_ms) << "," << number(w.wait_ms) << "," << number(w.removal_ms) << ","
-        << number(w.match_ms) << "," << number(w.ransac_ms) << "," << number(w.track_ms) << ","
-        << number(w.segment_start_ms) << "," << number(w.segment_end_ms) << ","
-        << number(w.segment_ms) << "," << number(w.segment_gpu_ms) << "," << number(w.overlap_ms)
-        << "," << number(w.expansion_gpu_ms) << "," << number(w.frame_ms) << "," << w.corners << ","
+        << number(w.moving_corners_ms) << "," << number(w.moving_flow_ms) << ","
+        << number(w.moving_models_ms) << "," << number(w.extract_ms) << "," << number(w.wait_ms)
+        << "," << number(w.removal_ms) << "," << number(w.match_ms) << "," << number(w.ransac_ms)
+        << "," << number(w.track_ms) << "," << number(w.segment_start_ms) << ","
+        << number(w.segment_end_ms) << "," << number(w.segment_ms) << ","
+        << number(w.segment_gpu_ms) << "," << number(w.overlap_ms) << ","
+        << number(w.expansion_gpu_ms) << "," << number(w.frame_ms) << "," << w.corners << ","
         << w.tracked_points << "," << motion_model_name(w.moving_model) << "," << w.moving_points
         << "," << w.regions << "," << w.dynamic_regions << "," << w.keypoints << "," << w.removed
         << "," << w.with_depth << "," << w.inliers << ","
@@ -428,6 +435,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       series["person_pixels"].push_back(*w.person_pixels_share);
     }
     series["moving"].push_back(w.moving_check_ms);
+    series["moving_corners"].push_back(w.moving_corners_ms);
+    series["moving_flow"].push_back(w.moving_flow_ms);
+    series["moving_models"].push_back(w.moving_models_ms);
     series["extract"].push_back(w.extract_ms);
     series["wait"].push_back(w.wait_ms);
     series["removal"].push_back(w.removal_ms);
@@ -447,6 +457,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     return series[name].empty() ? 0.0 : util::median(series[name]);
   };
   summary.median_moving_check_ms = med("moving");
+  summary.median_moving_corners_ms = med("moving_corners");
+  summary.median_moving_flow_ms = med("moving_flow");
+  summary.median_moving_models_ms = med("moving_models");
   summary.median_extract_ms = med("extract");
   summary.median_wait_ms = med("wait");
   summary.median_removal_ms = med("removal");
@@ -556,6 +569,12 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       {"stage", "thread", "where", "median ms"},
       {{"moving-consistency check", "tracking", "host (OpenCV)",
         report::format_ms(summary.median_moving_check_ms)},
+       {"- of it, corners (Harris)", "tracking", "host (OpenCV)",
+        report::format_ms(summary.median_moving_corners_ms)},
+       {"- of it, flow (pyramidal Lucas-Kanade)", "tracking", "host (OpenCV)",
+        report::format_ms(summary.median_moving_flow_ms)},
+       {"- of it, H and F by RANSAC, distances", "tracking", "host (OpenCV)",
+        report::format_ms(summary.median_moving_models_ms)},
        {"ORB extraction", "tracking", "GPU", report::format_ms(summary.median_extract_ms)},
        {"wait for the mask", "tracking", "-", report::format_ms(summary.median_wait_ms)},
        {"removal", "tracking", "host", report::format_ms(summary.median_removal_ms)},

@@ -75,6 +75,7 @@ struct DsslamRunSummary {
   // on people: how much of the picture, and of what tracking sees, the people are.
   double median_share_of_keypoints_on_people = 0, median_share_of_pixels_on_people = 0;
   double median_moving_check_ms = 0, median_extract_ms = 0, median_wait_ms = 0;
+  double median_moving_corners_ms = 0, median_moving_flow_ms = 0, median_moving_models_ms = 0;
   double median_removal_ms = 0, median_match_ms = 0, median_track_ms = 0;
   double median_segment_ms = 0, median_overlap_ms = 0, median_frame_ms = 0;
   std::optional<TrajectoryEvaluation> evaluation;

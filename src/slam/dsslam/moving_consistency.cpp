@@ -1,6 +1,7 @@
 #include "slam/dsslam/moving_consistency.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -186,13 +187,20 @@ MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
     throw Error("moving-consistency check: the frames must be 8-bit grey images of one size");
   }
   MovingCheckResult result;
+  using Clock = std::chrono::steady_clock;
+  const auto ms_since = [](Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  };
+  auto start = Clock::now();
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(previous_gray, corners, options.max_corners, options.corner_quality,
                           options.corner_min_distance_px, cv::noArray(), 3, options.harris, 0.04);
   result.corners = corners.size();
+  result.corners_ms = ms_since(start);
   if (corners.empty()) {
     return result;
   }
+  start = Clock::now();
   std::vector<cv::Point2f> tracked;
   std::vector<std::uint8_t> status;
   std::vector<float> error;
@@ -212,7 +220,10 @@ MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
     result.previous.push_back(corners[i]);
     result.current.push_back(tracked[i]);
   }
+  result.flow_ms = ms_since(start);
+  start = Clock::now();
   classify_pairs(result, options);
+  result.models_ms = ms_since(start);
   return result;
 }
 

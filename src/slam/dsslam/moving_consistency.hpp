@@ -69,6 +69,9 @@ struct MovingCheckResult {
   cv::Matx33d fundamental = cv::Matx33d::zeros();
   cv::Matx33d homography = cv::Matx33d::zeros();
   double homography_support = 0;  // the share of pairs within the threshold of its prediction
+  // Host time of each stage, milliseconds: the corners, the flow with the border and patch tests,
+  // and the models' RANSAC with every pair's distance (where a GPU flow would pay, and where not).
+  double corners_ms = 0, flow_ms = 0, models_ms = 0;
   bool checked() const { return model != MotionModel::None; }
   std::vector<cv::Point2f> moving_points() const;  // current positions of the moving pairs
 };

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -298,9 +299,17 @@ TEST(MovingConsistency, MovingPointsOfARenderedPairLieOnThePeople) {
     cv::Mat ga, gb;
     cv::cvtColor(a.rgb, ga, cv::COLOR_BGR2GRAY);
     cv::cvtColor(b.rgb, gb, cv::COLOR_BGR2GRAY);
+    const auto start = std::chrono::steady_clock::now();
     const auto r = slam::dsslam::moving_consistency_check(ga, gb);
+    const double wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ASSERT_TRUE(r.checked());
     EXPECT_GT(r.corners, 100u);
+    // Each stage took some time, and together no more than the whole check.
+    EXPECT_GT(r.corners_ms, 0);
+    EXPECT_GT(r.flow_ms, 0);
+    EXPECT_GT(r.models_ms, 0);
+    EXPECT_LE(r.corners_ms + r.flow_ms + r.models_ms, wall_ms);
     cv::Mat people;  // a few pixels round the people: flow at their outline counts as theirs
     cv::dilate(b.mask, people, cv::Mat::ones(7, 7, CV_8U));
     for (std::size_t k = 0; k < r.current.size(); ++k) {
