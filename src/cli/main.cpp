@@ -1,11 +1,25 @@
 // vkslam: published FPGA accelerators for SLAM as Vulkan compute dataflow graphs.
 // Exit codes: 0 success, 2 bad input or no Vulkan device, 1 internal error.
 #include <cstdio>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli/app.hpp"
 #include "util/error.hpp"
 
 namespace {
+
+// Each frame allocates and frees image-sized temporaries (OpenCV's corner and flow buffers, frame
+// copies). By glibc's defaults the freed top of the heap goes back to the kernel and the next
+// frame faults it in again page by page: that made the moving-consistency check's corners take
+// 7.8 ms instead of 1.3 at 320x240 (docs/benchmarks.md). So freed memory is kept for reuse.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // blocks under 32 MiB come from the heap, not mmap
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);   // and the heap gives back only beyond 1 GiB free
+#endif
+}
 
 int run_cli(int argc, char** argv) {
   if (argc > 1) {
@@ -46,6 +60,7 @@ int run_cli(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory();
   try {
     return run_cli(argc, argv);
   } catch (const std::exception& e) {
