@@ -303,9 +303,9 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     }
     return by_method;
   };
-  const auto world_rmse = [&](const std::string& s, std::uint32_t seed) {
+  const auto rmse_of = [](const std::map<std::string, const TableEntry*>& by_method) {
     std::map<std::string, double> rmse;
-    for (const auto& [method, e] : world_entries(s, seed)) {
+    for (const auto& [method, e] : by_method) {
       rmse[method] = e->ate.rmse_m;
     }
     return rmse;
@@ -321,7 +321,7 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
   const auto worlds_at_target = [&](const std::string& s, const std::string& method) {
     std::size_t ran = 0, met = 0;
     for (const std::uint32_t seed : seeds) {
-      std::map<std::string, double> rmse = world_rmse(s, seed);
+      std::map<std::string, double> rmse = rmse_of(world_entries(s, seed));
       if (rmse.count("none") && rmse.count(method)) {
         ++ran;
         met += meets_target(s, rmse["none"], rmse[method]);
@@ -372,7 +372,8 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     md << "---:|---:|---:|---:|---:|\n";
     for (const std::string& s : sequences) {
       for (const std::uint32_t seed : seeds) {
-        std::map<std::string, double> rmse = world_rmse(s, seed);
+        const auto by_method = world_entries(s, seed);
+        std::map<std::string, double> rmse = rmse_of(by_method);
         md << "| " << s << " | " << seed << " |";
         for (const std::string& m : methods) {
           md << " " << (rmse.count(m) ? number(rmse[m]) : "-") << " |";
@@ -381,7 +382,6 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
           return rmse.count(a) && rmse.count(b) && rmse[b] > 0 ? number(rmse[a] / rmse[b]) : "-";
         };
         md << " " << ratio("none", "oracle") << " | " << ratio("none", "fp32") << " |";
-        const auto by_method = world_entries(s, seed);
         const auto none = by_method.find("none");
         if (none == by_method.end()) {
           md << " - | - | - |\n";
