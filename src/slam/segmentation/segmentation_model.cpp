@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -105,10 +106,13 @@ void apply_card(const fs::path& model, SegmentationModel& m) {
                  ? "a person probability (the network ends in a sigmoid)"
                  : "a person logit";
   }
-  m.missing_card_notice = "no model card " + card.string() +
-                          ": using RGB input in [0, 1] (mean 0, scale 1/255) and reading the "
-                          "output as " +
-                          output + "; write the card if the network wants otherwise";
+  const cnn::Preprocessing& in = m.options.preprocessing;  // the defaults, one for all channels
+  char input[96];
+  std::snprintf(input, sizeof(input), "%s input (mean %g, scale 1/%g)", in.rgb ? "RGB" : "BGR",
+                static_cast<double>(in.mean[0]), 1.0 / static_cast<double>(in.scale[0]));
+  m.missing_card_notice = "no model card " + card.string() + ": using " + input +
+                          " and reading the output as " + output +
+                          "; write the card if the network wants otherwise";
 }
 
 SegmentationModel load_file(const fs::path& path, const std::string& spec) {
