@@ -39,6 +39,8 @@ vkslam_library(vkslam_cnn ${src}/pipelines/cnn
 add_dependencies(vkslam_cnn vkslam_shaders)
 vkslam_library(vkslam_dynfilter ${src}/pipelines/dynfilter vkslam_vk ${OpenCV_LIBS})
 add_dependencies(vkslam_dynfilter vkslam_shaders)
+vkslam_library(vkslam_flow ${src}/pipelines/flow vkslam_vk ${OpenCV_LIBS})
+add_dependencies(vkslam_flow vkslam_shaders)
 # The TFLite importer reads models through classes flatc generates from our subset of the schema.
 set(tflite_schema ${src}/pipelines/cnn/tflite/schema.fbs)
 set(tflite_generated_dir ${CMAKE_CURRENT_BINARY_DIR}/generated/pipelines/cnn/tflite)
@@ -66,7 +68,7 @@ vkslam_library(vkslam_fastslam_run ${src}/slam/fastslam
                vkslam_fastslam vkslam_synth vkslam_eval vkslam_viz vkslam_util ${OpenCV_LIBS})
 vkslam_library(vkslam_synthetic ${src}/slam/synthetic vkslam_synth vkslam_datasets vkslam_viz)
 vkslam_library(vkslam_dsslam ${src}/slam/dsslam vkslam_features vkslam_segmentation vkslam_dense
-               vkslam_dynfilter vkslam_synthetic vkslam_report ${OpenCV_LIBS})
+               vkslam_dynfilter vkslam_flow vkslam_synthetic vkslam_report ${OpenCV_LIBS})
 
 # The CLI is one file per subcommand; each registers itself, so the sources are compiled straight
 # into the executable (a static library would drop the registrations).

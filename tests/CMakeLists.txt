@@ -48,6 +48,8 @@ if(TARGET vkslam_test_vulkan)
   vkslam_add_test_folder(cnn pipelines/cnn vkslam_test_vulkan vkslam_cnn vkslam_synthetic opencv_dnn)
   vkslam_add_test_folder(dynfilter pipelines/dynfilter vkslam_test_vulkan vkslam_dynfilter
                          vkslam_synthetic)
+  vkslam_add_test_folder(flow pipelines/flow vkslam_test_vulkan vkslam_flow vkslam_synthetic
+                         opencv_video)
   vkslam_add_test_folder(fastslam pipelines/fastslam vkslam_test_vulkan vkslam_fastslam)
   vkslam_add_test_folder(fastslam_run slam/fastslam vkslam_test_vulkan vkslam_fastslam_run)
   vkslam_add_test_folder(features slam/features vkslam_test_vulkan vkslam_features vkslam_synthetic)
