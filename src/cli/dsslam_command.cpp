@@ -21,6 +21,7 @@ struct DsslamOptions {
   std::string out;
   std::string precision = "fp32";
   std::string moving_test = "auto";
+  std::string flow = "auto";
   slam::dsslam::DsslamRunOptions run;
   OdometryFlags odometry_flags;
   bool json = false;
@@ -34,6 +35,7 @@ int run(DsslamOptions& o) {
   apply_odometry_flags(o.odometry_flags, o.run.odometry);
   o.run.precision = o.precision == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
   o.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
+  o.run.flow = slam::dsslam::parse_flow_place(o.flow);
   o.run.quiet = o.run.quiet || o.json;
   const auto dataset = slam::open_dataset(o.dataset, o.format);
   const slam::dsslam::DsslamRunSummary s = slam::dsslam::run_dsslam(*dataset, o.run, o.out);
@@ -49,6 +51,12 @@ int run(DsslamOptions& o) {
                       {"frames_with_dynamic_regions", s.frames_with_dynamic_regions},
                       {"frames_tested_by_homography", s.frames_tested_by_homography},
                       {"frames_tested_by_fundamental", s.frames_tested_by_fundamental},
+                      {"flow",
+                       {{"place", s.flow_place},
+                        {"requested", s.flow_requested},
+                        {"trials", s.flow_trials},
+                        {"trial_host_ms", s.flow_trial_host_ms},
+                        {"trial_gpu_ms", s.flow_trial_gpu_ms}}},
                       {"median_keypoints", s.median_keypoints},
                       {"median_removed", s.median_removed},
                       {"median_ms",
@@ -84,9 +92,10 @@ int run(DsslamOptions& o) {
   }
   std::printf(
       "dsslam: %u frames, %u tracked, %u lost, %u keyframes, %.1f s; segmentation %s; median "
-      "%.0f keypoints, %.0f removed; dynamic regions in %u frames\n",
+      "%.0f keypoints, %.0f removed; dynamic regions in %u frames%s\n",
       s.frames, s.tracked, s.lost, s.keyframes, s.wall_s, s.segmentation.c_str(),
-      s.median_keypoints, s.median_removed, s.frames_with_dynamic_regions);
+      s.median_keypoints, s.median_removed, s.frames_with_dynamic_regions,
+      s.flow_place == "-" ? "" : ("; the check's flow on the " + s.flow_place).c_str());
   if (s.evaluation) {
     std::printf("ATE RMSE %.4f m, RPE RMSE %.4f m\n", s.evaluation->ate.rmse_m,
                 s.evaluation->rpe.rmse_m);
@@ -130,6 +139,11 @@ const Registration registration{{
                      "still or turning camera), else the epipolar distance; epipolar: the "
                      "epipolar distance always, as DS-SLAM")
           ->check(CLI::IsMember({"auto", "epipolar"}))
+          ->capture_default_str();
+      app.add_option("--flow", o->flow,
+                     "Where the check's pyramidal Lucas-Kanade runs: host (OpenCV), gpu (the "
+                     "flow graph), or auto (times both on the first checks, keeps the faster)")
+          ->check(CLI::IsMember({"auto", "host", "gpu"}))
           ->capture_default_str();
       app.add_option("--min-moving-points", r.min_moving_points,
                      "Moving points on people that make the person mask dynamic")

@@ -15,6 +15,7 @@ struct TablesCommandOptions {
   std::string out;
   std::vector<std::string> sequences, methods;
   std::string moving_test = "auto";
+  std::string flow = "auto";
   std::string clothes = "patterned";
   slam::dsslam::TablesOptions tables;
   OdometryFlags odometry_flags;
@@ -29,6 +30,7 @@ int run(TablesCommandOptions& o) {
   o.tables.sequences = o.sequences;
   o.tables.methods = o.methods;
   o.tables.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
+  o.tables.run.flow = slam::dsslam::parse_flow_place(o.flow);
   o.tables.clothes = synth::parse_clothes(o.clothes);
   o.tables.quiet = o.tables.quiet || o.json;
   const auto entries = slam::dsslam::run_dsslam_tables(o.tables, o.out);
@@ -79,6 +81,10 @@ const Registration registration{{
       app.add_option("--moving-test", o->moving_test,
                      "The moving-consistency check's test, as vkslam dsslam's (auto, epipolar)")
           ->check(CLI::IsMember({"auto", "epipolar"}))
+          ->capture_default_str();
+      app.add_option("--flow", o->flow,
+                     "Where the check's flow runs, as vkslam dsslam's (auto, host, gpu)")
+          ->check(CLI::IsMember({"auto", "host", "gpu"}))
           ->capture_default_str();
       app.add_option("--moving-baseline", o->tables.run.moving_baseline_frames,
                      "Frames back whose corners the moving-consistency check tracks into each "

@@ -49,6 +49,36 @@ TEST(DsslamCli, WritesItsOutputsAndJson) {
   }
 }
 
+// The check's flow runs where it is asked to; by default (auto) the first 5 checks time both
+// places, and the faster by those medians runs from then on.
+TEST(DsslamCli, TheChecksFlowRunsWhereItIsAsked) {
+  const TempDir dir;
+  const fs::path seq = synth(dir, 7);
+  const auto flow = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {
+        "dsslam", "--dataset", seq.string(), "--out", (dir / "out").string(), "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CommandResult r = run_vkslam(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
+    return nlohmann::json::parse(r.out).at("flow");
+  };
+  const nlohmann::json gpu = flow({"--flow", "gpu"});
+  EXPECT_EQ(gpu.at("place"), "gpu");
+  EXPECT_EQ(gpu.at("requested"), "gpu");
+  EXPECT_EQ(gpu.at("trials"), 0);
+  EXPECT_EQ(flow({"--flow", "host"}).at("place"), "host");
+  const nlohmann::json automatic = flow({});
+  EXPECT_EQ(automatic.at("requested"), "auto");
+  EXPECT_EQ(automatic.at("trials"), 5);  // 6 checks between 7 frames
+  const double host_ms = automatic.at("trial_host_ms"), gpu_ms = automatic.at("trial_gpu_ms");
+  EXPECT_GT(host_ms, 0);
+  EXPECT_GT(gpu_ms, 0);
+  EXPECT_EQ(automatic.at("place"), gpu_ms < host_ms ? "gpu" : "host");
+  // No check without filtering, so no flow.
+  EXPECT_EQ(flow({"--segmentation", "none"}).at("place"), "-");
+}
+
 // The odometry's options are orbvo's: a metric RANSAC threshold of 1 mm, under the depth noise,
 // leaves too few inliers to track.
 TEST(DsslamCli, TheOdometryOptionsReachTheTracker) {
@@ -175,6 +205,9 @@ TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   expect_one_line_error(run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(),
                                     "--moving-baseline", "0"}),
                         "--moving-baseline");
+  expect_one_line_error(
+      run_vkslam({"dsslam", "--dataset", seq.string(), "--out", out.string(), "--flow", "fpga"}),
+      "--flow");
   expect_one_line_error(
       run_vkslam({"dsslam-tables", "--out", out.string(), "--sequences", "walking_sideways"}),
       "walking_sideways");

@@ -231,6 +231,10 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   FeatureOdometry odometry(frontend, *camera, options.odometry);
   const dynfilter::MapSize depth_size{first.depth_m.cols, first.depth_m.rows};
   dynfilter::DynamicFilter expansion(context, depth_size, depth_size, options.expansion);
+  std::optional<CheckFlow> check_flow;
+  if (!none) {
+    check_flow.emplace(options.flow, &context, first.rgb.size(), options.moving);
+  }
 
   DsslamRunSummary summary;
   summary.dataset = dataset.name();
@@ -276,7 +280,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     cv::cvtColor(frame.rgb, gray, cv::COLOR_BGR2GRAY);
     MovingCheckResult moving;
     if (!none && !earlier_grays.empty()) {
-      moving = moving_consistency_check(earlier_grays.front(), gray, options.moving);
+      moving = moving_consistency_check(earlier_grays.front(), gray, options.moving, &*check_flow);
     }
     row.moving_check_ms = ms_between(track_start, Clock::now());
     row.moving_corners_ms = moving.corners_ms;
@@ -397,6 +401,13 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
   progress.finish();
   summary.frames = static_cast<std::uint32_t>(frames);
   summary.keyframes = static_cast<std::uint32_t>(odometry.keyframes());
+  summary.flow_place = check_flow ? flow_place_name(check_flow->running()) : "-";
+  summary.flow_requested = check_flow ? flow_place_name(check_flow->requested()) : "-";
+  if (check_flow && check_flow->trials() > 0) {
+    summary.flow_trials = check_flow->trials();
+    summary.flow_trial_host_ms = check_flow->host_trial_ms();
+    summary.flow_trial_gpu_ms = check_flow->gpu_trial_ms();
+  }
 
   std::ostringstream csv;
   csv << "frame,timestamp,moving_check_ms,moving_corners_ms,moving_flow_ms,moving_models_ms,"
@@ -564,6 +575,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
                   summary.frames_resting_on_people);
     report.paragraph(line);
   }
+  const std::string flow_where = summary.flow_place == "gpu"
+                                     ? "GPU (flow/lk_track)"
+                                     : (summary.flow_place == "host" ? "host (OpenCV)" : "-");
   report.section("Time per frame (median, ms)");
   report.table(
       {"stage", "thread", "where", "median ms"},
@@ -571,7 +585,7 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
         report::format_ms(summary.median_moving_check_ms)},
        {"- of it, corners (Harris)", "tracking", "host (OpenCV)",
         report::format_ms(summary.median_moving_corners_ms)},
-       {"- of it, flow (pyramidal Lucas-Kanade)", "tracking", "host (OpenCV)",
+       {"- of it, flow (pyramidal Lucas-Kanade)", "tracking", flow_where,
         report::format_ms(summary.median_moving_flow_ms)},
        {"- of it, H and F by RANSAC, distances", "tracking", "host (OpenCV)",
         report::format_ms(summary.median_moving_models_ms)},
@@ -590,6 +604,18 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       "moving-consistency check and ORB extraction. 'overlap' is the time both ran at once; "
       "timings.csv has every frame's start and end of the segmentation, relative to the frame's "
       "start.");
+  if (summary.flow_requested == "auto") {
+    std::snprintf(line, sizeof(line),
+                  "The check's flow ran on the %s (--flow auto): over the first %zu checks, which "
+                  "ran it in both places and used the host's tracks, its median was %.2f ms on "
+                  "the host (OpenCV) and %.2f ms on the GPU (upload, graph and readback).%s",
+                  summary.flow_place == "gpu" ? "GPU" : "host", summary.flow_trials,
+                  summary.flow_trial_host_ms, summary.flow_trial_gpu_ms,
+                  summary.flow_trials < CheckFlow::kTrials
+                      ? " The run ended before the trial did: it stayed on the host."
+                      : "");
+    report.paragraph(line);
+  }
   if (summary.evaluation) {
     report::add_accuracy_section(report, *summary.evaluation);
     summary.trajectory_png = viz::encode_png(

@@ -5,7 +5,8 @@
 //   segmentation thread   person mask of frame k: the dataset's mask/ (oracle), or a network on
 //                         a Vulkan context of its own (its own queue and fence), started before
 //                         frame k is tracked and waited for only when the mask is needed
-//   tracking thread       moving-consistency check (k-1 -> k, host, OpenCV), ORB extraction (GPU),
+//   tracking thread       moving-consistency check (k-1 -> k, host, OpenCV; its flow on the host
+//                         or the GPU, check_flow.hpp), ORB extraction (GPU),
 //                         [wait for the mask], dynamic person regions, their expansion (the
 //                         dynamic filter's graph, GPU), removal of the features inside, matching
 //                         and RANSAC against the keyframe
@@ -23,6 +24,7 @@
 #include "pipelines/cnn/segmenter.hpp"
 #include "pipelines/dynfilter/dynamic_filter.hpp"
 #include "slam/datasets/dataset.hpp"
+#include "slam/dsslam/check_flow.hpp"
 #include "slam/dsslam/moving_consistency.hpp"
 #include "slam/eval/evaluate.hpp"
 #include "slam/features/feature_odometry.hpp"
@@ -37,7 +39,8 @@ struct DsslamRunOptions {
   MatchOptions match;
   FeatureOdometryOptions odometry;
   MovingCheckOptions moving;
-  int min_moving_points = 2;  // moving points on people that make the person mask dynamic
+  FlowPlace flow = FlowPlace::Auto;  // where the check's flow runs
+  int min_moving_points = 2;         // moving points on people that make the person mask dynamic
   // People seen moving stay dynamic for this many frames after the last frame whose check saw
   // them move; 0: each frame's own check decides (DS-SLAM's rule). The check misses walkers in
   // some frames: the epipolar test those moving along their epipolar lines, either test those
@@ -66,6 +69,11 @@ struct DsslamRunSummary {
   std::uint32_t frames_with_dynamic_regions = 0;
   // The frames whose moving-consistency check decided by the homography, and by the epipolar lines.
   std::uint32_t frames_tested_by_homography = 0, frames_tested_by_fundamental = 0;
+  // Where the check's flow ran (host or gpu) and where it was asked to; with auto, the medians of
+  // both places over the trial's checks (0 without a trial).
+  std::string flow_place, flow_requested;
+  std::size_t flow_trials = 0;
+  double flow_trial_host_ms = 0, flow_trial_gpu_ms = 0;
   // Where the dataset has person masks (ground truth, whatever the segmentation): the frames
   // whose pose rests on people, that is with more than a quarter of the inliers on a person.
   bool has_person_masks = false;

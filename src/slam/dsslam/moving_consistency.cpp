@@ -6,8 +6,8 @@
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
 
+#include "slam/dsslam/check_flow.hpp"
 #include "util/error.hpp"
 
 namespace vkslam::slam::dsslam {
@@ -181,7 +181,7 @@ void classify_pairs(MovingCheckResult& result, const MovingCheckOptions& options
 
 MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
                                            const cv::Mat& current_gray,
-                                           const MovingCheckOptions& options) {
+                                           const MovingCheckOptions& options, CheckFlow* place) {
   if (previous_gray.type() != CV_8UC1 || current_gray.type() != CV_8UC1 ||
       previous_gray.size() != current_gray.size()) {
     throw Error("moving-consistency check: the frames must be 8-bit grey images of one size");
@@ -201,24 +201,20 @@ MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
     return result;
   }
   start = Clock::now();
-  std::vector<cv::Point2f> tracked;
-  std::vector<std::uint8_t> status;
-  std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(
-      previous_gray, current_gray, corners, tracked, status, error,
-      cv::Size(options.flow_window_px, options.flow_window_px), options.flow_levels,
-      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+  const FlowTracks flow = place ? place->track(previous_gray, current_gray, corners)
+                                : host_flow(previous_gray, current_gray, corners, options);
   const cv::Size size = previous_gray.size();
   for (std::size_t i = 0; i < corners.size(); ++i) {
-    if (!status[i] || !inside(corners[i], size, options.border_px) ||
-        !inside(tracked[i], size, options.border_px)) {
+    const cv::Point2f& tracked = flow.tracked[i];
+    if (!flow.found[i] || !inside(corners[i], size, options.border_px) ||
+        !inside(tracked, size, options.border_px)) {
       continue;
     }
-    if (patch_sad(previous_gray, corners[i], current_gray, tracked[i]) > options.max_patch_sad) {
+    if (patch_sad(previous_gray, corners[i], current_gray, tracked) > options.max_patch_sad) {
       continue;
     }
     result.previous.push_back(corners[i]);
-    result.current.push_back(tracked[i]);
+    result.current.push_back(tracked);
   }
   result.flow_ms = ms_since(start);
   start = Clock::now();

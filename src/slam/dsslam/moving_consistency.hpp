@@ -17,14 +17,16 @@
 // still one). Only moving points on people count, so what that costs is the features of someone
 // sitting still before a moving camera.
 //
-// It runs on the host with OpenCV: a few hundred points per frame are far too little work to pay
-// for a dispatch and the readback on a GPU, and on lavapipe the "GPU" is these same CPU cores.
+// It runs on the host with OpenCV, but for the flow, which runs where a CheckFlow says
+// (check_flow.hpp: host, device, or whichever is faster); without one, on the host.
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 namespace vkslam::slam::dsslam {
+
+class CheckFlow;
 
 enum class MotionTest { Epipolar, Auto };
 enum class MotionModel { None, Fundamental, Homography };  // the one a check used
@@ -69,8 +71,9 @@ struct MovingCheckResult {
   cv::Matx33d fundamental = cv::Matx33d::zeros();
   cv::Matx33d homography = cv::Matx33d::zeros();
   double homography_support = 0;  // the share of pairs within the threshold of its prediction
-  // Host time of each stage, milliseconds: the corners, the flow with the border and patch tests,
-  // and the models' RANSAC with every pair's distance (where a GPU flow would pay, and where not).
+  // Wall time of each stage, milliseconds: the corners, the flow (wherever it runs; both places
+  // during CheckFlow's trial) with the border and patch tests, and the models' RANSAC with every
+  // pair's distance.
   double corners_ms = 0, flow_ms = 0, models_ms = 0;
   bool checked() const { return model != MotionModel::None; }
   std::vector<cv::Point2f> moving_points() const;  // current positions of the moving pairs
@@ -104,6 +107,7 @@ void classify_pairs(MovingCheckResult& result, const MovingCheckOptions& options
 // The whole check between two 8-bit grey frames of one size (vkslam::Error otherwise).
 MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
                                            const cv::Mat& current_gray,
-                                           const MovingCheckOptions& options = {});
+                                           const MovingCheckOptions& options = {},
+                                           CheckFlow* flow = nullptr);
 
 }  // namespace vkslam::slam::dsslam
