@@ -1,15 +1,19 @@
 #version 450
-// The previous frame's gradients at every level of its pyramid: the Scharr operator
+// One level of the previous frame's pyramid -> its gradients: the Scharr operator
 // [3 10 3]^T (x) [-1 0 1] / 32 and its transpose, BORDER_REFLECT_101, in grey levels per pixel
-// (cv::Scharr / 32, which Lucas-Kanade's normal equations take). z is the level; level l's
-// gradients lie at the same offset in the gradient buffer (two floats a pixel) as its values in
-// the pyramid. One invocation per pixel.
+// (cv::Scharr / 32, which Lucas-Kanade's normal equations take). Level l's gradients lie at the
+// same offset in the gradient buffer (two floats a pixel) as its values in the pyramid. One
+// invocation per pixel.
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
-layout(constant_id = 2) const uint WIDTH = 640;
-layout(constant_id = 3) const uint HEIGHT = 480;
 
 layout(std430, binding = 0) readonly buffer Pyramid { float pyramid[]; };
 layout(std430, binding = 1) writeonly buffer Gradients { vec2 gradients[]; };
+
+layout(push_constant) uniform Push {
+  uint width;
+  uint height;
+  uint offset;  // pixels
+} pc;
 
 int reflect101(int p, int len) {
   if (len == 1) {
@@ -22,12 +26,7 @@ int reflect101(int p, int len) {
 }
 
 void main() {
-  uint w = WIDTH, h = HEIGHT, offset = 0u;
-  for (uint l = 0u; l < gl_GlobalInvocationID.z; ++l) {
-    offset += w * h;
-    w = (w + 1u) / 2u;
-    h = (h + 1u) / 2u;
-  }
+  const uint w = pc.width, h = pc.height, offset = pc.offset;
   const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (p.x >= int(w) || p.y >= int(h)) {
     return;

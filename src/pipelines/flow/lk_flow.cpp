@@ -38,9 +38,9 @@ vk::KernelDesc image_desc(const char* shader, std::uint32_t buffers) {
   return d;
 }
 
-vk::Groups image_groups(ImageSize size, std::uint32_t depth = 1) {
+vk::Groups image_groups(ImageSize size) {
   return {vk::groups_for(static_cast<std::uint32_t>(size.width), kLocalX),
-          static_cast<std::uint32_t>(size.height), depth};
+          static_cast<std::uint32_t>(size.height), 1};
 }
 
 }  // namespace
@@ -101,10 +101,9 @@ vk::KernelDesc pyr_down_desc() {
   return d;
 }
 
-vk::KernelDesc scharr_desc(ImageSize image) {
+vk::KernelDesc scharr_desc() {
   vk::KernelDesc d = image_desc("flow/scharr", 2);
-  d.spec.set(2, static_cast<std::uint32_t>(image.width))
-      .set(3, static_cast<std::uint32_t>(image.height));
+  d.push_constant_bytes = sizeof(ScharrPush);
   return d;
 }
 
@@ -141,7 +140,7 @@ struct PyramidalLk::Impl {
         tracks(context, "flow/tracks", max_points * sizeof(Track), vk::Tier::Host),
         unpack_kernel(context, unpack_gray_desc(image)),
         pyr_down_kernel(context, pyr_down_desc()),
-        scharr_kernel(context, scharr_desc(image)),
+        scharr_kernel(context, scharr_desc()),
         track_kernel(context, lk_track_desc(image, levels, params)),
         graph(context, "flow") {
     previous_gray.fill(0);
@@ -171,11 +170,16 @@ struct PyramidalLk::Impl {
             .push(push);
       }
     }
-    graph
-        .dispatch("flow/scharr", scharr_kernel,
-                  image_groups(image, static_cast<std::uint32_t>(levels)))
-        .read(0, previous_pyramid)
-        .write(1, gradients);
+    for (int l = 0; l < levels; ++l) {
+      const LevelPlace& place = layout[l];
+      const ScharrPush push{static_cast<std::uint32_t>(place.size.width),
+                            static_cast<std::uint32_t>(place.size.height),
+                            static_cast<std::uint32_t>(place.offset)};
+      graph.dispatch("flow/scharr " + std::to_string(l), scharr_kernel, image_groups(place.size))
+          .read(0, previous_pyramid)
+          .write(1, gradients)
+          .push(push);
+    }
     graph.dispatch("flow/lk_track", track_kernel, {static_cast<std::uint32_t>(max_points), 1, 1})
         .read(0, previous_pyramid)
         .read(1, gradients)

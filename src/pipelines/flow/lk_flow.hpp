@@ -5,7 +5,7 @@
 //   unpack_gray (x2)    previous, current frame (Host, bytes) -> level 0 of their pyramids (Dram)
 //   pyr_down (x2 a level)  level l - 1 -> level l of the same pyramid: cv::pyrDown's 5 x 5
 //                       Gaussian and decimation, in float
-//   scharr              previous pyramid -> its gradients, every level in one dispatch (Dram)
+//   scharr (a level)    previous pyramid -> its gradients (Dram)
 //   lk_track            both pyramids, the gradients, the points (Host) -> the tracked points,
 //                       found flags and level-0 minimum eigenvalues (Host); one workgroup a point
 //
@@ -59,7 +59,7 @@ std::vector<LevelPlace> pyramid_layout(ImageSize image, int levels);
 // The kernels (bindings in the order the shaders declare them).
 vk::KernelDesc unpack_gray_desc(ImageSize image);
 vk::KernelDesc pyr_down_desc();
-vk::KernelDesc scharr_desc(ImageSize image);
+vk::KernelDesc scharr_desc();
 vk::KernelDesc lk_track_desc(ImageSize image, int levels, const LkParams& params);
 
 struct PyrDownPush {
@@ -67,6 +67,11 @@ struct PyrDownPush {
   std::uint32_t dst_width, dst_height, dst_offset;
 };
 static_assert(sizeof(PyrDownPush) == 24);
+
+struct ScharrPush {
+  std::uint32_t width, height, offset;
+};
+static_assert(sizeof(ScharrPush) == 12);
 
 // One tracked point, as lk_track writes it.
 struct Track {
