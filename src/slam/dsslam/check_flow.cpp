@@ -127,4 +127,8 @@ double CheckFlow::gpu_trial_ms() const {
   return util::median(gpu_ms_);
 }
 
+const vk::Graph* CheckFlow::graph() const {
+  return device_ && device_->graph().runs() > 0 ? &device_->graph() : nullptr;
+}
+
 }  // namespace vkslam::slam::dsslam

@@ -21,7 +21,8 @@
 
 namespace vkslam::vk {
 class Context;
-}
+class Graph;
+}  // namespace vkslam::vk
 namespace vkslam::flow {
 class PyramidalLk;
 }
@@ -64,6 +65,8 @@ class CheckFlow {
   std::size_t trials() const { return host_ms_.size(); }
   double host_trial_ms() const;
   double gpu_trial_ms() const;
+  // The flow graph, once it has run (for its node times); null before, and with Host.
+  const vk::Graph* graph() const;
 
  private:
   FlowTracks gpu_flow(const cv::Mat& previous, const cv::Mat& current,

@@ -616,6 +616,9 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
                       : "");
     report.paragraph(line);
   }
+  if (const vk::Graph* flow_graph = check_flow ? check_flow->graph() : nullptr) {
+    report::add_graph_section(report, *flow_graph);
+  }
   if (summary.evaluation) {
     report::add_accuracy_section(report, *summary.evaluation);
     summary.trajectory_png = viz::encode_png(
