@@ -181,7 +181,7 @@ void classify_pairs(MovingCheckResult& result, const MovingCheckOptions& options
 
 MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
                                            const cv::Mat& current_gray,
-                                           const MovingCheckOptions& options, CheckFlow* place) {
+                                           const MovingCheckOptions& options, CheckFlow* flow) {
   if (previous_gray.type() != CV_8UC1 || current_gray.type() != CV_8UC1 ||
       previous_gray.size() != current_gray.size()) {
     throw Error("moving-consistency check: the frames must be 8-bit grey images of one size");
@@ -201,12 +201,12 @@ MovingCheckResult moving_consistency_check(const cv::Mat& previous_gray,
     return result;
   }
   start = Clock::now();
-  const FlowTracks flow = place ? place->track(previous_gray, current_gray, corners)
-                                : host_flow(previous_gray, current_gray, corners, options);
+  const FlowTracks tracks = flow ? flow->track(previous_gray, current_gray, corners)
+                                 : host_flow(previous_gray, current_gray, corners, options);
   const cv::Size size = previous_gray.size();
   for (std::size_t i = 0; i < corners.size(); ++i) {
-    const cv::Point2f& tracked = flow.tracked[i];
-    if (!flow.found[i] || !inside(corners[i], size, options.border_px) ||
+    const cv::Point2f& tracked = tracks.tracked[i];
+    if (!tracks.found[i] || !inside(corners[i], size, options.border_px) ||
         !inside(tracked, size, options.border_px)) {
       continue;
     }
