@@ -76,6 +76,21 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+struct Tracked {
+  FlowResult gpu;
+  std::vector<TrackReference> reference;
+};
+
+// The points of a 320x240 pair tracked at the default parameters by the graph (its outputs
+// poisoned first) and by the reference.
+Tracked gpu_and_reference(const cv::Mat& previous, const cv::Mat& current,
+                          const std::vector<cv::Point2f>& points) {
+  const LkParams params;
+  PyramidalLk lk(test::context(), {320, 240}, 1000, params);
+  lk.poison_outputs(kPoison);
+  return {lk.track(previous, current, points), track_reference(previous, current, points, params)};
+}
+
 TEST(PyramidalLk, PyramidAndGradientsMatchTheReference) {
   std::mt19937 rng(31);
   // Odd sides, so that every level rounds up and reflects at an odd edge.
@@ -117,11 +132,7 @@ TEST(PyramidalLk, TracksMatchTheReferenceAndTheTrueMotion) {
   const cv::Mat current = warped(previous, 1.5, {6.3, -4.7}, motion);
   const std::vector<cv::Point2f> points = corners_of(previous, 500);
   ASSERT_GT(points.size(), 200u);
-  const LkParams params;
-  PyramidalLk lk(test::context(), {320, 240}, 1000, params);
-  lk.poison_outputs(kPoison);
-  const FlowResult gpu = lk.track(previous, current, points);
-  const std::vector<TrackReference> ref = track_reference(previous, current, points, params);
+  const auto [gpu, ref] = gpu_and_reference(previous, current, points);
   ASSERT_EQ(gpu.tracked.size(), points.size());
   std::size_t agree = 0, close = 0, both = 0, interior = 0;
   std::vector<double> truth_error;
@@ -160,11 +171,7 @@ TEST(PyramidalLk, TracksOfRenderedFramesMatchTheReference) {
   cv::cvtColor(renderer.render(1).rgb_bgr, current, cv::COLOR_BGR2GRAY);
   const std::vector<cv::Point2f> points = corners_of(previous, 1000);
   ASSERT_GT(points.size(), 200u);
-  const LkParams params;
-  PyramidalLk lk(test::context(), {320, 240}, 1000, params);
-  lk.poison_outputs(kPoison);
-  const FlowResult gpu = lk.track(previous, current, points);
-  const std::vector<TrackReference> ref = track_reference(previous, current, points, params);
+  const auto [gpu, ref] = gpu_and_reference(previous, current, points);
   std::size_t agree = 0;
   std::vector<double> difference;
   for (std::size_t i = 0; i < points.size(); ++i) {
