@@ -1,6 +1,6 @@
 #pragma once
-// Pyramidal Lucas-Kanade optical flow on the GPU (the tracking half of DS-SLAM's
-// moving-consistency check), the same scheme as cv::calcOpticalFlowPyrLK in floating point:
+// Pyramidal Lucas-Kanade optical flow on the GPU (the flow stage of DS-SLAM's moving-consistency
+// check), the same scheme as cv::calcOpticalFlowPyrLK in floating point:
 //
 //   unpack_gray (x2)    previous, current frame (Host, bytes) -> level 0 of their pyramids (Dram)
 //   pyr_down (x2 a level)  level l - 1 -> level l of the same pyramid: cv::pyrDown's 5 x 5
@@ -9,9 +9,9 @@
 //   lk_track            both pyramids, the gradients, the points (Host) -> the tracked points,
 //                       found flags and level-0 minimum eigenvalues (Host); one workgroup a point
 //
-// A pyramid is one buffer: level l (((w + 1) / 2)^l-fold halved, as pyrDown rounds) follows the
-// levels below it, row-major floats in [0, 255]. The levels used are those up to `max_level` whose
-// sides are at least the window (as cv::buildOpticalFlowPyramid caps them).
+// A pyramid is one buffer: level l (each side half of level l - 1's, rounded up, as pyrDown
+// rounds) follows the levels below it, row-major floats in [0, 255]. The levels used are those up
+// to `max_level` whose sides are at least the window (as cv::buildOpticalFlowPyramid caps them).
 //
 // Where it differs from OpenCV (whose results it is compared with, not bit-matched): the
 // pyramids are not rounded to bytes, the interpolation is in float instead of 14-bit fixed
