@@ -253,12 +253,12 @@ FlowResult PyramidalLk::track(const cv::Mat& previous, const cv::Mat& current,
     throw Error("optical flow: " + std::to_string(points.size()) + " points, but it was made for " +
                 std::to_string(max_points_) + " a frame");
   }
+  upload_gray(impl_->previous_gray, previous, image_, "previous");
+  upload_gray(impl_->current_gray, current, image_, "current");
   FlowResult result;
   if (points.empty()) {
     return result;
   }
-  upload_gray(impl_->previous_gray, previous, image_, "previous");
-  upload_gray(impl_->current_gray, current, image_, "current");
   std::vector<std::uint32_t> header{static_cast<std::uint32_t>(points.size()), 0, 0, 0};
   impl_->points.upload(header.data(), kPointsHeader);
   impl_->points.upload(points.data(), points.size() * 8, kPointsHeader);
