@@ -153,8 +153,8 @@ std::size_t keypoints_on_mask(const std::vector<cv::KeyPoint>& keypoints,
 }
 
 cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint>& kept,
-                              const std::vector<cv::KeyPoint>& removed,
-                              const cv::Mat& removal_mask) {
+                              const std::vector<cv::KeyPoint>& removed, const cv::Mat& removal_mask,
+                              const std::vector<cv::Point2f>& moving_points) {
   cv::Mat canvas = bgr.clone();
   if (!removal_mask.empty()) {
     std::vector<std::vector<cv::Point>> contours;
@@ -166,6 +166,10 @@ cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint
   }
   for (const cv::KeyPoint& kp : removed) {
     cv::circle(canvas, kp.pt, 2, cv::Scalar(40, 40, 230), 1, cv::LINE_AA);
+  }
+  for (const cv::Point2f& p : moving_points) {
+    cv::drawMarker(canvas, cv::Point(cvRound(p.x), cvRound(p.y)), cv::Scalar(255, 0, 255),
+                   cv::MARKER_TILTED_CROSS, 5, 1, cv::LINE_8);
   }
   return canvas;
 }
@@ -381,14 +385,15 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
       truth.push_back({frame.timestamp, *frame.T_world_camera});
     }
     if (i % draw_every == draw_every / 2 && drawn.size() < options.feature_frames) {
-      const cv::Mat picture =
-          draw_kept_and_removed(frame.rgb, frontend.last_kept(), frontend.last_removed(), expanded);
+      const cv::Mat picture = draw_kept_and_removed(
+          frame.rgb, frontend.last_kept(), frontend.last_removed(), expanded, moving_points);
       util::write_file_atomic(out.path() / "features" / ("frame_" + std::to_string(i) + ".png"),
                               viz::encode_png(picture));
       drawn.push_back(picture);
       drawn_captions.push_back("frame " + std::to_string(i) + ": " +
                                std::to_string(frontend.last_kept().size()) + " kept, " +
-                               std::to_string(frontend.last_removed().size()) + " removed");
+                               std::to_string(frontend.last_removed().size()) + " removed, " +
+                               std::to_string(moving_points.size()) + " moving points");
     }
     earlier_grays.push_back(gray);
     if (earlier_grays.size() > options.moving_baseline_frames) {
@@ -631,7 +636,8 @@ DsslamRunSummary run_dsslam(const Dataset& dataset, const DsslamRunOptions& opti
     report.section("Kept and removed features");
     report.image_png(summary.features_png,
                      "ORB features kept (green) and removed (red) inside the expanded dynamic "
-                     "person regions (yellow outline)");
+                     "person regions (yellow outline); the moving-consistency check's moving "
+                     "points (magenta crosses)");
   }
   if (!summary.dense_png.empty()) {
     report.section("Dense map (KinectFusion)");

@@ -13,7 +13,8 @@
 //
 // Writes trajectory.txt, timings.csv (a row a frame, a column a stage, with the segmentation's
 // start and end and its overlap with tracking), features/ (PNG: kept features green, removed
-// red) and report.html into a folder swapped in when complete; with `dense`, also dense/ and
+// red, the check's moving points magenta) and report.html into a folder swapped in when
+// complete; with `dense`, also dense/ and
 // dense_unfiltered/ (KinectFusion with and without the depth under the expanded masks zeroed)
 // and a render of both final volumes from the first camera pose.
 #include <filesystem>
@@ -104,9 +105,9 @@ std::size_t keypoints_on_mask(const std::vector<cv::KeyPoint>& keypoints,
                               const cv::Mat& person_mask);
 
 // The frame with the kept features in green and the removed ones in red, the removal mask's
-// outline in yellow.
+// outline in yellow, and the moving-consistency check's moving points as magenta crosses.
 cv::Mat draw_kept_and_removed(const cv::Mat& bgr, const std::vector<cv::KeyPoint>& kept,
-                              const std::vector<cv::KeyPoint>& removed,
-                              const cv::Mat& removal_mask);
+                              const std::vector<cv::KeyPoint>& removed, const cv::Mat& removal_mask,
+                              const std::vector<cv::Point2f>& moving_points = {});
 
 }  // namespace vkslam::slam::dsslam

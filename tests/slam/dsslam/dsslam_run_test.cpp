@@ -221,6 +221,28 @@ TEST(DsslamRun, KeypointsOnMaskCountsThoseInsideTheShapesDrawn) {
   EXPECT_EQ(slam::dsslam::keypoints_on_mask({}, mask), 0u);
 }
 
+// Each mark in its colour at its place on a grey frame: kept green, removed red, the removal
+// mask's outline yellow, moving points magenta.
+TEST(DsslamRun, TheFeaturePictureMarksEachKindInItsColour) {
+  const cv::Mat grey(60, 80, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat mask(60, 80, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(mask, {40, 10}, {70, 50}, cv::Scalar(255), cv::FILLED);
+  const cv::Mat picture = slam::dsslam::draw_kept_and_removed(
+      grey, {cv::KeyPoint(10, 10, 7)}, {cv::KeyPoint(55, 30, 7)}, mask, {{20.0f, 45.0f}});
+  ASSERT_EQ(picture.size(), grey.size());
+  const auto at = [&](int x, int y) { return picture.at<cv::Vec3b>(y, x); };
+  const auto is = [](cv::Vec3b bgr, int b, int g, int r) {
+    return std::abs(bgr[0] - b) < 40 && std::abs(bgr[1] - g) < 40 && std::abs(bgr[2] - r) < 40;
+  };
+  EXPECT_TRUE(is(at(12, 10), 60, 220, 60)) << at(12, 10);           // the kept circle's right edge
+  EXPECT_TRUE(is(at(57, 30), 40, 40, 230)) << at(57, 30);           // the removed one's
+  EXPECT_TRUE(is(at(40, 30), 0, 220, 255)) << at(40, 30);           // the outline's left side
+  EXPECT_TRUE(is(at(20, 45), 255, 0, 255)) << at(20, 45);           // the moving cross's centre
+  EXPECT_TRUE(is(at(22, 47), 255, 0, 255)) << at(22, 47);           // and its arm
+  EXPECT_EQ(at(30, 45), cv::Vec3b(128, 128, 128));                  // nothing drawn away from them
+  EXPECT_EQ(grey.at<cv::Vec3b>(45, 20), cv::Vec3b(128, 128, 128));  // the input is not drawn on
+}
+
 TEST(DsslamRun, OracleWithoutMasksIsAnErrorAndWritesNothing) {
   const test::TempDir dir;
   synth::WorldConfig config;
