@@ -14,9 +14,9 @@
 // Writes trajectory.txt, timings.csv (a row a frame, a column a stage, with the segmentation's
 // start and end and its overlap with tracking), features/ (PNG: kept features green, removed
 // red, the check's moving points magenta) and report.html into a folder swapped in when
-// complete; with `dense`, also dense/ and
-// dense_unfiltered/ (KinectFusion with and without the depth under the expanded masks zeroed)
-// and a render of both final volumes from the first camera pose.
+// complete; with `dense`, also dense/ and dense_unfiltered/ (KinectFusion with and without the
+// depth under the expanded masks zeroed) and a render of both final volumes from the first
+// camera pose.
 #include <filesystem>
 #include <optional>
 #include <string>
