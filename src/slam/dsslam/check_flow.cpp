@@ -1,7 +1,9 @@
 #include "slam/dsslam/check_flow.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <opencv2/video/tracking.hpp>
+#include <utility>
 
 #include "pipelines/flow/lk_flow.hpp"
 #include "util/error.hpp"
