@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "peer_timing.hpp"
 #include "pipelines/flow/lk_flow.hpp"
 #include "pipelines/synth/renderer.hpp"
 #include "util/stats.hpp"
@@ -42,7 +43,8 @@
 namespace vkslam {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::ms_since;
 constexpr std::uint32_t kFrames = 11;
 
 vk::Context& flow_context() {
@@ -68,10 +70,6 @@ std::vector<cv::Mat> render_images(int width) {
     gray.push_back(g);
   }
   return gray;
-}
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
 void BM_LkFlow(benchmark::State& state) {
@@ -121,13 +119,7 @@ void BM_LkFlow(benchmark::State& state) {
                                  window, params.max_level, criteria);
         cv_ms.push_back(ms_since(start));
       };
-      if (p % 2 == 0) {
-        run_ours();
-        run_theirs();
-      } else {
-        run_theirs();
-        run_ours();
-      }
+      bench::alternate(p, run_ours, run_theirs);
       points.push_back(static_cast<double>(corners[p].size()));
     }
   }
@@ -144,14 +136,7 @@ void BM_LkFlow(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * pairs));
-  state.counters["vk_wall_ms"] = util::median(vk_ms);
-  state.counters["vk_gpu_ms"] = util::median(vk_gpu_ms);
-  for (const auto& [k, v] : kernel_ms) {
-    state.counters[k + "_ms"] = util::median(v);
-  }
-  state.counters["cv_wall_ms"] = util::median(cv_ms);
-  state.counters["ratio"] = util::median(cv_ms) / util::median(vk_ms);
-  state.counters["ratio_gpu"] = util::median(cv_ms) / util::median(vk_gpu_ms);
+  bench::set_time_counters(state, vk_ms, vk_gpu_ms, kernel_ms, cv_ms);
   state.counters["points"] = util::median(points);
   state.counters["found_agree"] = agree / std::max(1.0, total);
   state.counters["median_diff_px"] = util::median(difference);

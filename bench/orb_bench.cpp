@@ -49,6 +49,7 @@
 #include <tuple>
 #include <vector>
 
+#include "peer_timing.hpp"
 #include "pipelines/orb/extractor.hpp"
 #include "pipelines/orb/matcher.hpp"
 #include "pipelines/synth/renderer.hpp"
@@ -59,7 +60,8 @@
 namespace vkslam {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::ms_since;
 constexpr int kWidth = 640;
 constexpr int kHeight = 480;
 constexpr std::uint32_t kFrames = 10;
@@ -131,10 +133,6 @@ const std::vector<cv::Mat>& seed_descriptors() {
   return descriptors;
 }
 
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
 std::string peer_name(const char* what) {
   return std::string("OpenCV " CV_VERSION " ") + what + " (CPU, " +
          std::to_string(cv::getNumThreads()) + " threads)";
@@ -203,13 +201,7 @@ void run_extract(benchmark::State& state, const orb::OrbParams& params) {
         orb->detectAndCompute(gray[i], cv::noArray(), theirs[i].keypoints, theirs[i].descriptors);
         cv_ms.push_back(ms_since(start));
       };
-      if (i % 2 == 0) {
-        run_ours();
-        run_theirs();
-      } else {
-        run_theirs();
-        run_ours();
-      }
+      bench::alternate(i, run_ours, run_theirs);
     }
   }
   // Outside the timing: the last iteration's features against each other.
@@ -225,15 +217,7 @@ void run_extract(benchmark::State& state, const orb::OrbParams& params) {
     identical += static_cast<double>(a.identical);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * gray.size()));
-  state.counters["vk_wall_ms"] = util::median(vk_ms);
-  state.counters["vk_gpu_ms"] = util::median(vk_gpu_ms);
-  for (const auto& [k, v] : kernel_ms) {
-    state.counters[k + "_ms"] = util::median(v);
-  }
-  state.counters["cv_wall_ms"] = util::median(cv_ms);
-  // OpenCV's time over vkslam's: above 1, vkslam is faster.
-  state.counters["ratio"] = util::median(cv_ms) / util::median(vk_ms);
-  state.counters["ratio_gpu"] = util::median(cv_ms) / util::median(vk_gpu_ms);
+  bench::set_time_counters(state, vk_ms, vk_gpu_ms, kernel_ms, cv_ms);
   state.counters["vk_keypoints"] = util::median(vk_keys);
   state.counters["cv_keypoints"] = util::median(cv_keys);
   state.counters["same_key_frac"] = same_key / std::max(1.0, total_keys);
@@ -327,13 +311,7 @@ void BM_OrbMatch(benchmark::State& state) {
         cv_cr[p] = cv_cross(query, train);
         cv_cross_ms.push_back(ms_since(start));
       };
-      if (p % 2 == 0) {
-        run_ours();
-        run_theirs();
-      } else {
-        run_theirs();
-        run_ours();
-      }
+      bench::alternate(p, run_ours, run_theirs);
     }
   }
   // Outside the timing: the last iteration's matches against each other.
