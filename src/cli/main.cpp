@@ -12,8 +12,9 @@ namespace {
 
 // Each frame allocates and frees image-sized temporaries (OpenCV's corner and flow buffers, frame
 // copies). By glibc's defaults the freed top of the heap goes back to the kernel and the next
-// frame faults it in again page by page: that made the moving-consistency check's corners take
-// 7.8 ms instead of 1.3 at 320x240 (docs/benchmarks.md). So freed memory is kept for reuse.
+// frame faults it in again page by page: that made cv::cornerHarris take 5.2 ms instead of 0.40
+// at 320x240, and the moving-consistency check 8.8 ms instead of 4.2 (docs/benchmarks.md). So
+// freed memory is kept for reuse.
 void keep_freed_memory() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // blocks under 32 MiB come from the heap, not mmap
