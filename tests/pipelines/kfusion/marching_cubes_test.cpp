@@ -465,16 +465,22 @@ TEST(KfusionMesh, NoiseInsideAnOutsideBoundaryGivesAClosedMesh) {
 }
 
 // The cells of a face: the cell holding its centroid (both cells where it lies on a cell face).
+// The vertices are floats, so a centroid on a cell face can land up to about 1e-6 voxels to
+// either side of it.
 bool face_cell_is_seen(const glm::dvec3& centroid, const VolumeDesc& v,
                        const std::vector<std::uint32_t>& voxels) {
   const double h = voxel_m(v);
   const glm::dvec3 g = centroid / h - 0.5;  // voxel coordinates
+  constexpr double kOnFace = 1e-5;
   std::vector<int> candidates[3];
   for (int a = 0; a < 3; ++a) {
     const double f = std::floor(g[a]);
     candidates[a].push_back(static_cast<int>(f));
-    if (g[a] - f < 1e-6) {
+    if (g[a] - f < kOnFace) {
       candidates[a].push_back(static_cast<int>(f) - 1);
+    }
+    if (f + 1 - g[a] < kOnFace) {
+      candidates[a].push_back(static_cast<int>(f) + 1);
     }
   }
   const int r = static_cast<int>(v.resolution);
