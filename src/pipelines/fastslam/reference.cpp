@@ -66,19 +66,24 @@ std::uint32_t pcg_hash(std::uint32_t v) {
   return (word >> 22u) ^ word;
 }
 
+// The uniforms are the definition of the random stream, so they are computed with the shader's
+// float roundings; everything they feed is double. In double, a table draw near 0 differed from
+// the shader's by the float sum's rounding (2e-7), which Box-Muller's log turned into 0.02 of a
+// standard deviation.
 double counter_uniform(const FilterParams& p, std::uint32_t step, std::uint32_t particle,
                        std::uint32_t draw) {
   const std::uint32_t h = hash3(p.seed ^ (step * 0x9E3779B9u), particle, draw);
-  return (double(h >> 8u) + 0.5) / 16777216.0;
+  // h >> 8 has 24 bits, so adding the half rounds to float at and above 2^23, as it does there.
+  return double(float(double(h >> 8u) + 0.5)) / 16777216.0;
 }
 
 double table_uniform(const FilterParams& p, std::uint32_t particle, std::uint32_t draw) {
   const std::uint32_t i = (particle + 7u * draw) % kNoiseTableSize;
   const std::uint32_t j = (particle / kNoiseTableSize + 13u * draw + 1u) % kNoiseTableSize;
-  const double g = double(particle % 4096u) * 0.61803398875;
-  const double golden = g - std::floor(g);
-  const double s = double(p.noise_table[i]) + double(p.noise_table[j]) + golden;
-  return std::clamp(s - std::floor(s), 1.0 / 16777216.0, 1.0 - 1.0 / 16777216.0);
+  const float g = float(particle % 4096u) * 0.61803398875f;
+  const float golden = g - std::floor(g);
+  const float s = p.noise_table[i] + p.noise_table[j] + golden;
+  return std::clamp(double(s - std::floor(s)), 1.0 / 16777216.0, 1.0 - 1.0 / 16777216.0);
 }
 
 double box_muller(double e1, double e2) {

@@ -127,9 +127,10 @@ TEST(FastSlamBlocks, PredictMatchesReferenceWithBothNoiseSources) {
     upload(blocks, s);
     blocks.predict();
     ref::predict(s.params, s.state.poses, s.state.covariances);
-    // 1e-4 m is a twentieth of the noise's spread: float log and cos of llvmpipe near the ends
-    // of (0, 1) leave more than 2e-5 m.
-    expect_poses_near(blocks.poses(), s.state.poses, 1e-4, 0);
+    // The reference draws the shader's float uniforms, so what is left is float arithmetic on
+    // poses of a few metres: 1e-5 m is twenty float steps at 4 m. With the draws in double, a
+    // table draw near 0 moved a yaw by 1.7e-4 (one run in a hundred).
+    expect_poses_near(blocks.poses(), s.state.poses, 1e-5, 0);
     const auto cov = blocks.covariances();
     for (std::size_t i = 0; i < cov.size(); ++i) {
       const auto& w = s.state.covariances[i].v;
