@@ -46,7 +46,7 @@ int run(TablesCommandOptions& o) {
 const Registration registration{{
     "dsslam-tables",
     "The DS-SLAM seed's Tables 4 and 5 (ATE, RPE) on five synthetic fr3-like sequences: no "
-    "filtering, oracle masks, the network in fp32 and int8",
+    "filtering, oracle masks, the network in fp32 and int8, and each world without its people",
     [](CLI::App& app) {
       auto o = std::make_shared<TablesCommandOptions>();
       app.add_option("--out", o->out, "Output folder (replaced only when complete)")->required();
@@ -72,7 +72,9 @@ const Registration registration{{
                      "Only these of walking_xyz, walking_static, walking_rpy, walking_halfsphere, "
                      "sitting_static")
           ->delimiter(',');
-      app.add_option("--methods", o->methods, "Only these of none, oracle, fp32, int8")
+      app.add_option("--methods", o->methods,
+                     "Only these of none, oracle, fp32, int8, empty (no filtering, in the same "
+                     "world without its people)")
           ->delimiter(',');
       app.add_option("--clothes", o->clothes,
                      "What the people wear, as vkslam synth's (striped, patterned)")

@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "support/cli.hpp"
 
 namespace vkslam::test {
@@ -136,18 +139,39 @@ void expect_people_shares_of_the_run(const fs::path& timings, const nlohmann::js
   EXPECT_EQ(people.at("frames_resting").get<int>(), resting) << timings;
 }
 
+// The share of a mask folder's pixels that are set.
+double mask_share(const fs::path& masks) {
+  double set = 0, all = 0;
+  for (const auto& file : fs::directory_iterator(masks)) {
+    const cv::Mat m = cv::imread(file.path().string(), cv::IMREAD_UNCHANGED);
+    EXPECT_FALSE(m.empty()) << file.path();
+    set += cv::countNonZero(m);
+    all += static_cast<double>(m.total());
+  }
+  return all > 0 ? set / all : -1;
+}
+
 TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
   const TempDir dir;
   const fs::path out = dir / "tables";
   const CommandResult r =
       run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "160",
-                  "--height", "120", "--sequences", "walking_static", "--methods", "none,oracle",
-                  "--seed", "3", "--seeds", "2", "--json"});
+                  "--height", "120", "--sequences", "walking_static", "--methods",
+                  "none,oracle,empty", "--seed", "3", "--seeds", "2", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
   const nlohmann::json entries = nlohmann::json::parse(r.out);
-  ASSERT_EQ(entries.size(), 4u) << r.out;
+  ASSERT_EQ(entries.size(), 6u) << r.out;
+  // "empty" is each world again with no one in it: the same camera path, no person pixels.
+  for (const char* world : {"walking_static_seed3", "walking_static_seed4"}) {
+    const fs::path with = out / "sequences" / world;
+    const fs::path without = out / "sequences" / (std::string(world) + "_empty");
+    EXPECT_EQ(slurp(with / "groundtruth.txt"), slurp(without / "groundtruth.txt")) << world;
+    EXPECT_GT(mask_share(with / "mask"), 0.01) << world;
+    EXPECT_EQ(mask_share(without / "mask"), 0.0) << world;
+  }
   std::vector<double> none_rmse;
+  std::map<int, std::map<std::string, double>> rmse_by_world;
   for (const nlohmann::json& e : entries) {
     const int seed = e.at("seed").get<int>();
     EXPECT_TRUE(seed == 3 || seed == 4) << e;
@@ -165,6 +189,7 @@ TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
     if (e.at("method") == "none") {
       none_rmse.push_back(e.at("ate").at("rmse").get<double>());
     }
+    rmse_by_world[seed][e.at("method").get<std::string>()] = e.at("ate").at("rmse").get<double>();
     expect_people_shares_of_the_run(
         out / "runs" / world / e.at("method").get<std::string>() / "timings.csv", e.at("people"));
   }
@@ -176,6 +201,12 @@ TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_THAT(text, HasSubstr(cell));
   EXPECT_THAT(text, HasSubstr("## ATE RMSE per world"));
+  for (auto& [seed, rmse] : rmse_by_world) {
+    std::snprintf(cell, sizeof(cell), "| %.4f | - | %.4f |", rmse["none"] / rmse["oracle"],
+                  rmse["none"] / rmse["empty"]);
+    EXPECT_THAT(text, HasSubstr("| walking_static | " + std::to_string(seed) + " |"));
+    EXPECT_THAT(text, HasSubstr(cell)) << "seed " << seed;
+  }
   EXPECT_TRUE(fs::is_regular_file(out / "ate_rmse.png"));
 }
 

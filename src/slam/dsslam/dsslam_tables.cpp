@@ -59,11 +59,14 @@ std::vector<T> chosen(const std::vector<T>& all, const std::vector<std::string>&
   return out;
 }
 
+constexpr const char* kEmptyLabel = "no filtering, in the same world without its people";
+
 const std::map<std::string, std::string>& method_labels() {
   static const std::map<std::string, std::string> labels{{"none", "no filtering"},
                                                          {"oracle", "DS-SLAM, ground-truth masks"},
                                                          {"fp32", "DS-SLAM, network fp32"},
-                                                         {"int8", "DS-SLAM, network int8"}};
+                                                         {"int8", "DS-SLAM, network int8"},
+                                                         {"empty", kEmptyLabel}};
   return labels;
 }
 
@@ -97,7 +100,7 @@ const std::vector<TableSequence>& table_sequences() {
 }
 
 const std::vector<std::string>& table_methods() {
-  static const std::vector<std::string> all{"none", "oracle", "fp32", "int8"};
+  static const std::vector<std::string> all{"none", "oracle", "fp32", "int8", "empty"};
   return all;
 }
 
@@ -110,6 +113,9 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   const auto sequence_dir = [&](const TableSequence& s, std::uint32_t seed) {
     return options.seeds > 1 ? s.name + "_seed" + std::to_string(seed) : s.name;
   };
+  // "empty" runs each world again with no one in it: the same room, camera path and noise.
+  const bool empty_rooms = std::find(methods.begin(), methods.end(), "empty") != methods.end();
+  const std::string empty_suffix = "_empty";
   std::vector<TableEntry> entries;
   {
     vk::Context context;
@@ -134,6 +140,16 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         }
         write_synthetic_sequence(context, world, out.path() / "sequences" / sequence_dir(s, seed),
                                  options.quiet);
+        if (empty_rooms) {
+          world.people = 0;
+          if (!options.quiet) {
+            std::fprintf(stderr, "dsslam-tables: rendering %s without its people\n",
+                         sequence_dir(s, seed).c_str());
+          }
+          write_synthetic_sequence(
+              context, world, out.path() / "sequences" / (sequence_dir(s, seed) + empty_suffix),
+              options.quiet);
+        }
       }
     }
   }
@@ -147,6 +163,8 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         run.dense = false;
         if (m == "none" || m == "oracle") {
           run.segmentation = m;
+        } else if (m == "empty") {
+          run.segmentation = "none";
         } else {
           run.segmentation = options.model;
           run.precision = m == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
@@ -154,7 +172,11 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         if (!options.quiet) {
           std::fprintf(stderr, "dsslam-tables: %s, %s\n", name.c_str(), m.c_str());
         }
-        const DsslamRunSummary r = run_dsslam(*dataset, run, out.path() / "runs" / name / m);
+        const DsslamRunSummary r =
+            m == "empty"
+                ? run_dsslam(*open_dataset(out.path() / "sequences" / (name + empty_suffix)), run,
+                             out.path() / "runs" / name / m)
+                : run_dsslam(*dataset, run, out.path() / "runs" / name / m);
         if (!r.evaluation) {
           throw Error(name + ": the synthetic sequence has no ground truth");
         }
@@ -329,16 +351,23 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     }
     return ran ? std::to_string(met) + " of " + std::to_string(ran) : std::string("-");
   };
+  const bool empty_rooms = std::find(methods.begin(), methods.end(), "empty") != methods.end();
   md << "## Ratios\n\n"
      << (several ? "Of the medians over the worlds; then the number of worlds in which filtering "
                    "meets the target: on a walking sequence it cuts the ATE RMSE at least "
                    "10-fold (none / filtered >= 10), on sitting_static it makes it at most 10% "
                    "worse (filtered / none <= 1.1).\n\n"
                  : "")
+     << (empty_rooms ? "none / empty is how many times the people multiply the error of the run "
+                       "without filtering, against the same world without them. Filtering at "
+                       "best brings a run back to about the empty world's error, so where this "
+                       "ratio is under 10 a 10-fold cut is out of reach.\n\n"
+                     : "")
      << "| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |"
-     << (several ? " target | worlds at target, oracle | worlds at target, fp32 "
-                   "|\n|---|---:|---:|---:|---|---:|---:|\n"
-                 : "\n|---|---:|---:|---:|\n");
+     << (empty_rooms ? " none / empty |" : "")
+     << (several ? " target | worlds at target, oracle | worlds at target, fp32 |" : "")
+     << "\n|---|---:|---:|---:|" << (empty_rooms ? "---:|" : "")
+     << (several ? "---|---:|---:|\n" : "\n");
   for (const std::string& s : sequences) {
     const TableEntry* none = find(s, "none");
     const TableEntry* oracle = find(s, "oracle");
@@ -349,6 +378,9 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     };
     md << "| " << s << " | " << ratio(none, oracle) << " | " << ratio(none, fp32) << " | "
        << ratio(int8, fp32) << " |";
+    if (empty_rooms) {
+      md << " " << ratio(none, find(s, "empty")) << " |";
+    }
     if (several) {
       md << " " << (sitting(s) ? "at most 10% worse" : "10x") << " | "
          << worlds_at_target(s, "oracle") << " | " << worlds_at_target(s, "fp32") << " |";
@@ -364,12 +396,12 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
     for (const std::string& m : methods) {
       md << " " << m << " |";
     }
-    md << " none / oracle | none / fp32 | keypoints on people | inliers on people | frames "
-          "resting on people |\n|---|---:|";
+    md << " none / oracle | none / fp32 |" << (empty_rooms ? " none / empty |" : "")
+       << " keypoints on people | inliers on people | frames resting on people |\n|---|---:|";
     for (std::size_t k = 0; k < methods.size(); ++k) {
       md << "---:|";
     }
-    md << "---:|---:|---:|---:|---:|\n";
+    md << (empty_rooms ? "---:|" : "") << "---:|---:|---:|---:|---:|\n";
     for (const std::string& s : sequences) {
       for (const std::uint32_t seed : seeds) {
         const auto by_method = world_entries(s, seed);
@@ -382,6 +414,9 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
           return rmse.count(a) && rmse.count(b) && rmse[b] > 0 ? number(rmse[a] / rmse[b]) : "-";
         };
         md << " " << ratio("none", "oracle") << " | " << ratio("none", "fp32") << " |";
+        if (empty_rooms) {
+          md << " " << ratio("none", "empty") << " |";
+        }
         const auto none = by_method.find("none");
         if (none == by_method.end()) {
           md << " - | - | - |\n";
@@ -445,7 +480,13 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
     cv::putText(chart, label, {5, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
   }
   const std::vector<cv::Scalar> colors{
-      {60, 60, 220}, {60, 170, 60}, {200, 120, 40}, {40, 160, 220}};
+      {60, 60, 220}, {60, 170, 60}, {200, 120, 40}, {40, 160, 220}, {150, 150, 150}};
+  // Each method keeps its colour whichever of them ran.
+  const auto color_of = [&](const std::string& method) {
+    const auto& all = table_methods();
+    const auto at = std::find(all.begin(), all.end(), method);
+    return colors[static_cast<std::size_t>(at - all.begin()) % colors.size()];
+  };
   const double group = static_cast<double>(width - left - right) /
                        static_cast<double>(std::max<std::size_t>(1, sequences.size()));
   const double bar = group * 0.8 / static_cast<double>(std::max<std::size_t>(1, methods.size()));
@@ -460,7 +501,7 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
         const int y = y_of(e.ate.rmse_m);
         cv::rectangle(chart, cv::Point(x, y),
                       cv::Point(x + static_cast<int>(bar) - 2, height - bottom),
-                      colors[m % colors.size()], cv::FILLED);
+                      color_of(methods[m]), cv::FILLED);
         if (e.seed == 0) {  // a median over worlds: their range
           double low = e.ate.rmse_m, high = e.ate.rmse_m;
           for (const TableEntry& w : all_worlds) {
@@ -491,8 +532,7 @@ cv::Mat ate_bar_chart(const std::vector<TableEntry>& all_worlds) {
   }
   for (std::size_t m = 0; m < methods.size(); ++m) {
     const int x = left + static_cast<int>(m) * 200;
-    cv::rectangle(chart, {x, height - 28}, {x + 14, height - 14}, colors[m % colors.size()],
-                  cv::FILLED);
+    cv::rectangle(chart, {x, height - 28}, {x + 14, height - 14}, color_of(methods[m]), cv::FILLED);
     cv::putText(chart, methods[m], {x + 20, height - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0));
   }

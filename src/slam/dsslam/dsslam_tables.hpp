@@ -4,8 +4,10 @@
 // sitting_static (the same camera motions, two people in patterned clothes pacing close to the
 // camera or sitting, Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering
 // from the world's ground-truth person masks (oracle), and from the person network in fp32 and
-// int8. With more than one world (seed), every statistic in Tables 4 and 5 is the median over the
-// worlds, and a table per world follows: one world's people can drag the unfiltered pose or not.
+// int8; and, to measure how far the people drag the run at all, the same world without its
+// people, unfiltered ("empty"). With more than one world (seed), every statistic in Tables 4
+// and 5 is the median over the worlds, and a table per world follows: one world's people can
+// drag the unfiltered pose or not.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -24,7 +26,7 @@ struct TableSequence {
   synth::PeopleAction action;
 };
 const std::vector<TableSequence>& table_sequences();
-const std::vector<std::string>& table_methods();  // none, oracle, fp32, int8
+const std::vector<std::string>& table_methods();  // none, oracle, fp32, int8, empty
 
 struct TablesOptions {
   std::uint32_t width = 320, height = 240, frames = 300;
@@ -34,7 +36,7 @@ struct TablesOptions {
   // The people's: patterned, so that they hold a share of the keypoints, as TUM's walkers do.
   synth::Clothes clothes = synth::Clothes::Patterned;
   std::vector<std::string> sequences;  // empty: all five
-  std::vector<std::string> methods;    // empty: all four
+  std::vector<std::string> methods;    // empty: all five
   DsslamRunOptions run;                // segmentation and precision set per method
   bool quiet = false;
 };
@@ -52,8 +54,9 @@ struct TableEntry {
   std::uint32_t frames_resting_on_people = 0;
 };
 
-// Renders the sequences into out/sequences/, runs every method into out/runs/<sequence>/<method>/
-// (<sequence>_seed<k> with more than one world) and writes tables.md, tables.json and
+// Renders the sequences into out/sequences/ (and, for "empty", each again without its people, as
+// <sequence>_empty), runs every method into out/runs/<sequence>/<method>/ (<sequence>_seed<k>
+// with more than one world) and writes tables.md, tables.json and
 // ate_rmse.png, into a folder swapped in when complete. Throws vkslam::Error for an unknown
 // sequence or method.
 std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options,

@@ -140,6 +140,42 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
   EXPECT_EQ(slam::dsslam::format_tables_markdown(one).find("worlds at target"), std::string::npos);
 }
 
+// "empty" (each world without its people) gives the ratio of how far the people drag the
+// unfiltered run, and keeps its own colour in the chart whichever methods ran.
+TEST(DsslamTables, TheEmptyWorldsRatioAndColour) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> metres(0.002, 0.4);
+  std::vector<slam::dsslam::TableEntry> entries;
+  std::vector<double> none, empty;
+  for (const std::uint32_t world : {1u, 2u, 3u}) {
+    for (const char* method : {"none", "empty"}) {
+      slam::dsslam::TableEntry e;
+      e.sequence = "walking_rpy";
+      e.method = method;
+      e.seed = world;
+      e.ate.rmse_m = metres(rng);
+      (e.method == "none" ? none : empty).push_back(e.ate.rmse_m);
+      entries.push_back(e);
+    }
+  }
+  std::sort(none.begin(), none.end());
+  std::sort(empty.begin(), empty.end());
+  const std::string md = slam::dsslam::format_tables_markdown(entries);
+  EXPECT_NE(
+      md.find("| walking_rpy | - | - | - | " + four_decimals(none[1] / empty[1]) + " | 10x |"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| none / empty |"), std::string::npos) << md;
+  // The second bar of the group is empty's grey (BGR 150, 150, 150), not the second colour.
+  const cv::Mat chart = slam::dsslam::ate_bar_chart(entries);
+  const double group = chart.cols - 90;
+  const int x_empty = 70 + static_cast<int>(group * 0.1 + group * 0.8 / 2 * 1.5);
+  EXPECT_GT(rows_of(chart, x_empty, cv::Vec3b(150, 150, 150)), 0);
+  EXPECT_EQ(rows_of(chart, x_empty, cv::Vec3b(60, 170, 60)), 0);
+}
+
 // Where the people sit, the target is not 10x but to make things at most 10% worse.
 TEST(DsslamTables, SittingWorldsMeetTheirTargetWhenFilteringCostsAtMostTenPercent) {
   const unsigned seed = std::random_device{}();
