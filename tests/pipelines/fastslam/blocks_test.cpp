@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -107,6 +109,11 @@ void upload(FastSlamBlocks& blocks, const Scenario& s) {
   blocks.set_observations(s.observations);
 }
 
+// A landmark's twelve floats as their bits (NaN poison included).
+std::array<std::uint32_t, 12> bits(const Landmark& l) {
+  return std::bit_cast<std::array<std::uint32_t, 12>>(l);
+}
+
 void expect_poses_near(const std::vector<Pose>& gpu, const std::vector<Pose>& cpu, double tol,
                        double weight_tol) {
   ASSERT_EQ(gpu.size(), cpu.size());
@@ -193,15 +200,26 @@ TEST(FastSlamBlocks, ProposalUpdateInitializeMatchReference) {
     ASSERT_NEAR(a.rho, b.rho, 2e-3 * (1 + std::abs(b.rho))) << k;
     ASSERT_NEAR(a.c22, b.c22, 1e-3 * std::abs(b.c22) + 1e-7) << k;
     ASSERT_NEAR(a.c00, b.c00, 1e-3 * std::abs(b.c00) + 1e-9) << k;
+    ASSERT_NEAR(a.c11, b.c11, 1e-3 * std::abs(b.c11) + 1e-9) << k;
+    ASSERT_NEAR(a.c01, b.c01, 1e-3 * std::sqrt(std::abs(b.c00 * b.c11)) + 1e-12) << k;
   }
 
   blocks.initialize();
   ref::initialize(s.params, s.observations, s.state);
+  const auto updated_map = gpu_map;
   gpu_map = blocks.map();
+  std::vector<bool> new_slot(capacity, false);
+  for (const Observation& o : s.observations) {
+    new_slot[o.slot] = new_slot[o.slot] || o.is_new != 0;
+  }
   int initialized = 0;
   for (std::size_t k = 0; k < gpu_map.size(); ++k) {
     const Landmark& a = gpu_map[k];
     const Landmark& b = s.state.map[k];
+    if (!new_slot[k % capacity]) {  // FB5 leaves every other landmark as FB4 wrote it
+      ASSERT_EQ(bits(a), bits(updated_map[k])) << k;
+      continue;
+    }
     ASSERT_EQ(a.used, b.used) << k;
     ASSERT_NEAR(a.x0, b.x0, 1e-6) << k;
     ASSERT_NEAR(a.theta, b.theta, 1e-5) << k;
