@@ -210,6 +210,23 @@ TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
   EXPECT_TRUE(fs::is_regular_file(out / "ate_rmse.png"));
 }
 
+// A table takes half an hour: each step says which of how many it is and the time left.
+TEST(DsslamCli, TablesSayWhichStepOfHowManyAndTheTimeLeft) {
+  const TempDir dir;
+  const CommandResult r =
+      run_vkslam({"dsslam-tables", "--out", (dir / "tables").string(), "--frames", "10", "--width",
+                  "160", "--height", "120", "--sequences", "walking_static", "--methods",
+                  "none,empty", "--seeds", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("dsslam-tables: rendering 1 of 2: walking_static\n"));
+  EXPECT_THAT(r.err, HasSubstr("dsslam-tables: rendering 2 of 2: walking_static without its "
+                               "people ("));
+  EXPECT_THAT(r.err, HasSubstr("dsslam-tables: run 1 of 2: walking_static, none\n"));
+  EXPECT_THAT(r.err, testing::ContainsRegex(
+                         "dsslam-tables: run 2 of 2: walking_static, empty \\([0-9]+ s in, "
+                         "about [0-9]+ s left\\)"));
+}
+
 TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   const TempDir dir;
   const fs::path seq = synth(dir, 3);

@@ -1,6 +1,7 @@
 #include "slam/dsslam/dsslam_tables.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -24,6 +25,17 @@ namespace fs = std::filesystem;
 std::string number(double v) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.4f", v);
+  return text;
+}
+
+// Seconds up to two minutes, then minutes.
+std::string duration(double s) {
+  char text[32];
+  if (s < 120) {
+    std::snprintf(text, sizeof(text), "%.0f s", s);
+  } else {
+    std::snprintf(text, sizeof(text), "%.1f min", s / 60.0);
+  }
   return text;
 }
 
@@ -116,8 +128,28 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   // "empty" runs each world again with no one in it: the same room, camera path and noise.
   const bool empty_rooms = std::find(methods.begin(), methods.end(), "empty") != methods.end();
   const std::string empty_suffix = "_empty";
+  const std::size_t worlds = std::size_t{options.seeds} * sequences.size();
+  // One line a step: which of how many, and the time left at the pace of the steps done so far.
+  const auto announce = [&](const char* phase, std::size_t done, std::size_t total,
+                            std::chrono::steady_clock::time_point since, const std::string& what) {
+    if (options.quiet) {
+      return;
+    }
+    const double in_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+    if (done == 0) {
+      std::fprintf(stderr, "dsslam-tables: %s 1 of %zu: %s\n", phase, total, what.c_str());
+      return;
+    }
+    const double left_s = in_s / static_cast<double>(done) * static_cast<double>(total - done);
+    std::fprintf(stderr, "dsslam-tables: %s %zu of %zu: %s (%s in, about %s left)\n", phase,
+                 done + 1, total, what.c_str(), duration(in_s).c_str(), duration(left_s).c_str());
+  };
   std::vector<TableEntry> entries;
   {
+    const auto rendering_started = std::chrono::steady_clock::now();
+    std::size_t rendered = 0;
+    const std::size_t renders = worlds * (empty_rooms ? 2 : 1);
     vk::Context context;
     for (std::uint32_t seed = options.seed; seed < options.seed + options.seeds; ++seed) {
       for (const TableSequence& s : sequences) {
@@ -135,17 +167,13 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         world.people_action = s.action;
         world.clothes = options.clothes;
         world.noise = true;
-        if (!options.quiet) {
-          std::fprintf(stderr, "dsslam-tables: rendering %s\n", sequence_dir(s, seed).c_str());
-        }
+        announce("rendering", rendered++, renders, rendering_started, sequence_dir(s, seed));
         write_synthetic_sequence(context, world, out.path() / "sequences" / sequence_dir(s, seed),
                                  options.quiet);
         if (empty_rooms) {
           world.people = 0;
-          if (!options.quiet) {
-            std::fprintf(stderr, "dsslam-tables: rendering %s without its people\n",
-                         sequence_dir(s, seed).c_str());
-          }
+          announce("rendering", rendered++, renders, rendering_started,
+                   sequence_dir(s, seed) + " without its people");
           write_synthetic_sequence(
               context, world, out.path() / "sequences" / (sequence_dir(s, seed) + empty_suffix),
               options.quiet);
@@ -153,6 +181,8 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
       }
     }
   }
+  const auto runs_started = std::chrono::steady_clock::now();
+  std::size_t ran = 0;
   for (std::uint32_t seed = options.seed; seed < options.seed + options.seeds; ++seed) {
     for (const TableSequence& s : sequences) {
       const std::string name = sequence_dir(s, seed);
@@ -169,9 +199,7 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
           run.segmentation = options.model;
           run.precision = m == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
         }
-        if (!options.quiet) {
-          std::fprintf(stderr, "dsslam-tables: %s, %s\n", name.c_str(), m.c_str());
-        }
+        announce("run", ran++, worlds * methods.size(), runs_started, name + ", " + m);
         const DsslamRunSummary r =
             m == "empty"
                 ? run_dsslam(*open_dataset(out.path() / "sequences" / (name + empty_suffix)), run,
