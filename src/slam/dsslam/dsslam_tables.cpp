@@ -71,14 +71,13 @@ std::vector<T> chosen(const std::vector<T>& all, const std::vector<std::string>&
   return out;
 }
 
-constexpr const char* kEmptyLabel = "no filtering, in the same world without its people";
-
 const std::map<std::string, std::string>& method_labels() {
-  static const std::map<std::string, std::string> labels{{"none", "no filtering"},
-                                                         {"oracle", "DS-SLAM, ground-truth masks"},
-                                                         {"fp32", "DS-SLAM, network fp32"},
-                                                         {"int8", "DS-SLAM, network int8"},
-                                                         {"empty", kEmptyLabel}};
+  static const std::map<std::string, std::string> labels{
+      {"none", "no filtering"},
+      {"oracle", "DS-SLAM, ground-truth masks"},
+      {"fp32", "DS-SLAM, network fp32"},
+      {"int8", "DS-SLAM, network int8"},
+      {"empty", "no filtering, in the same world without its people"}};
   return labels;
 }
 
