@@ -51,6 +51,14 @@ TEST(DsslamTables, BarHeightsFollowTheLogOfTheirValuesOnTheDataDecades) {
   }
 }
 
+slam::dsslam::TableEntry entry(const char* sequence, const char* method, std::uint32_t seed) {
+  slam::dsslam::TableEntry e;
+  e.sequence = sequence;
+  e.method = method;
+  e.seed = seed;
+  return e;
+}
+
 std::string four_decimals(double v) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.4f", v);
@@ -74,10 +82,7 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
   std::vector<double> none_rmse, none_std, oracle_rmse, none_rpe_median;
   for (const std::uint32_t world : {5u, 4u, 6u}) {
     for (const char* method : {"none", "oracle"}) {
-      slam::dsslam::TableEntry e;
-      e.sequence = "walking_xyz";
-      e.method = method;
-      e.seed = world;
+      slam::dsslam::TableEntry e = entry("walking_xyz", method, world);
       e.ate = {metres(rng), metres(rng), metres(rng), metres(rng), metres(rng), 300};
       e.rpe = {metres(rng), metres(rng), metres(rng), metres(rng), metres(rng), 299};
       // Filtering cuts the ATE 12-fold in world 5 and 3-fold in world 4; world 6 is left to chance.
@@ -151,10 +156,7 @@ TEST(DsslamTables, TheEmptyWorldsRatioAndColour) {
   std::vector<double> none, empty;
   for (const std::uint32_t world : {1u, 2u, 3u}) {
     for (const char* method : {"none", "empty"}) {
-      slam::dsslam::TableEntry e;
-      e.sequence = "walking_rpy";
-      e.method = method;
-      e.seed = world;
+      slam::dsslam::TableEntry e = entry("walking_rpy", method, world);
       e.ate.rmse_m = metres(rng);
       (e.method == "none" ? none : empty).push_back(e.ate.rmse_m);
       entries.push_back(e);
@@ -193,10 +195,7 @@ TEST(DsslamTables, SittingWorldsMeetTheirTargetWhenFilteringCostsAtMostTenPercen
       fp32_3 = fp32;
     }
     for (const auto& [method, rmse] : {std::pair{"none", none}, std::pair{"fp32", fp32}}) {
-      slam::dsslam::TableEntry e;
-      e.sequence = "sitting_static";
-      e.method = method;
-      e.seed = world;
+      slam::dsslam::TableEntry e = entry("sitting_static", method, world);
       e.ate.rmse_m = rmse;
       entries.push_back(e);
     }
