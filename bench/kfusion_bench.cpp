@@ -40,6 +40,7 @@
 #include <utility>
 #include <vector>
 
+#include "peer_timing.hpp"
 #include "pipelines/kfusion/kinect_fusion.hpp"
 #include "pipelines/synth/renderer.hpp"
 #include "slam/datasets/dataset.hpp"
@@ -55,7 +56,8 @@
 namespace vkslam {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::ms_since;
 constexpr std::size_t kSteadyFrom = 4;  // frames 0-3 integrate at the initial pose, untracked
 
 vk::Context& kfusion_context() {
@@ -247,10 +249,6 @@ class OpenCvPeer {
   int frame_ = 0;
 };
 #endif
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Runs the sequence once through a fresh KinectFusion (one benchmark iteration), and after each
 // of its frames OpenCV's TSDF integrate + raycast of the same depth at the same pose (the one
