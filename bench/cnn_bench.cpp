@@ -18,6 +18,7 @@
 #include <random>
 #include <vector>
 
+#include "peer_timing.hpp"
 #include "pipelines/cnn/runtime.hpp"
 #include "pipelines/cnn/segnet.hpp"
 #include "vk/context.hpp"
@@ -34,8 +35,9 @@ std::vector<float> random_image(std::int64_t n) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> value(-1, 1);
   std::vector<float> v(static_cast<std::size_t>(n));
-  for (float& x : v)
+  for (float& x : v) {
     x = value(rng);
+  }
   return v;
 }
 
@@ -47,8 +49,9 @@ cnn::Network one_conv(int channels, int h, int w) {
   net.inputs = {net.add_tensor({"x", {1, channels, h, w}, {}, false})};
   cnn::Tensor weight{"w", {channels, channels, 3, 3}, {}, true};
   weight.data.resize(static_cast<std::size_t>(weight.shape.elements()));
-  for (float& v : weight.data)
+  for (float& v : weight.data) {
     v = he(rng);
+  }
   cnn::Layer conv;
   conv.name = "conv";
   conv.kernel_h = conv.kernel_w = 3;
@@ -96,18 +99,18 @@ void BM_SegNet(benchmark::State& state) {
   runtime.run();  // warm-up
   double gpu_ms = 0, wall_ms = 0;
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = bench::Clock::now();
     runtime.set_input(0, image);
     runtime.run();
     benchmark::DoNotOptimize(runtime.read_output());
-    wall_ms +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    wall_ms += bench::ms_since(start);
     gpu_ms += runtime.graph().last_run_ms();
   }
   const auto n = static_cast<double>(state.iterations());
   double flops = 0;
-  for (const cnn::Step& step : runtime.steps())
+  for (const cnn::Step& step : runtime.steps()) {
     flops += step.flops;
+  }
   state.counters["gpu_ms"] = gpu_ms / n;
   state.counters["wall_ms"] = wall_ms / n;
   state.counters["gflops"] = flops / (gpu_ms / n * 1e6);

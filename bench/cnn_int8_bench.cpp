@@ -18,6 +18,7 @@
 #include <random>
 #include <vector>
 
+#include "peer_timing.hpp"
 #include "pipelines/cnn/quantization.hpp"
 #include "pipelines/cnn/runtime.hpp"
 #include "pipelines/cnn/runtime_int8.hpp"
@@ -74,10 +75,9 @@ void time_runs(benchmark::State& state, Run&& run, vk::Graph& graph) {
   run();  // warm-up
   double gpu_ms = 0, wall_ms = 0;
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = bench::Clock::now();
     run();
-    wall_ms +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    wall_ms += bench::ms_since(start);
     gpu_ms += graph.last_run_ms();
   }
   const auto n = static_cast<double>(state.iterations());
