@@ -227,6 +227,70 @@ TEST(DsslamCli, TablesSayWhichStepOfHowManyAndTheTimeLeft) {
                          "about [0-9]+ s left\\)"));
 }
 
+// Without their people walking_static and sitting_static are one world: the table renders and
+// runs it once, and the second links to the first.
+TEST(DsslamCli, TheStaticSequencesShareTheirEmptyWorld) {
+  const TempDir dir;
+  const fs::path out = dir / "tables";
+  const CommandResult r =
+      run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "160",
+                  "--height", "120", "--sequences", "walking_static,sitting_static", "--methods",
+                  "none,empty", "--seed", "2", "--seeds", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, testing::ContainsRegex("dsslam-tables: rendering 3 of 3: sitting_static \\("));
+  EXPECT_THAT(r.err, testing::Not(HasSubstr("sitting_static without its people")));
+  EXPECT_THAT(r.err, testing::ContainsRegex("dsslam-tables: run 3 of 3: sitting_static, none \\("));
+  EXPECT_THAT(r.err, testing::Not(HasSubstr("sitting_static, empty")));
+  EXPECT_EQ(fs::read_symlink(out / "sequences" / "sitting_static_empty"), "walking_static_empty");
+  EXPECT_EQ(fs::read_symlink(out / "runs" / "sitting_static" / "empty"),
+            fs::path("..") / "walking_static" / "empty");
+  EXPECT_FALSE(slurp(out / "runs" / "sitting_static" / "empty" / "trajectory.txt").empty());
+  // The claim the link rests on: sitting_static rendered with no one in it, as `vkslam synth`
+  // renders it, is walking_static's empty world to the byte.
+  const fs::path sitting_empty = dir / "sitting_empty";
+  const CommandResult synth = run_vkslam({"synth",
+                                          "--out",
+                                          sitting_empty.string(),
+                                          "--frames",
+                                          "10",
+                                          "--width",
+                                          "160",
+                                          "--height",
+                                          "120",
+                                          "--seed",
+                                          "2",
+                                          "--people",
+                                          "0",
+                                          "--motion",
+                                          "static",
+                                          "--people-action",
+                                          "sitting",
+                                          "--clothes",
+                                          "patterned",
+                                          "--quiet"});
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  const fs::path linked = out / "sequences" / "walking_static_empty";
+  std::size_t compared = 0;
+  for (const auto& file : fs::recursive_directory_iterator(sitting_empty)) {
+    if (file.is_regular_file()) {
+      const fs::path relative = fs::relative(file.path(), sitting_empty);
+      EXPECT_EQ(slurp(file.path()), slurp(linked / relative)) << relative;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 40u);
+  const nlohmann::json entries = nlohmann::json::parse(slurp(out / "tables.json"));
+  ASSERT_EQ(entries.size(), 4u) << entries;
+  std::map<std::string, nlohmann::json> empty_ate;
+  for (const nlohmann::json& e : entries) {
+    if (e.at("method") == "empty") {
+      empty_ate[e.at("sequence").get<std::string>()] = e.at("ate");
+    }
+  }
+  ASSERT_EQ(empty_ate.size(), 2u) << entries;
+  EXPECT_EQ(empty_ate["sitting_static"], empty_ate["walking_static"]);
+}
+
 TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   const TempDir dir;
   const fs::path seq = synth(dir, 3);
@@ -259,6 +323,9 @@ TEST(DsslamCli, BadInputIsOneLineAndWritesNothing) {
   expect_one_line_error(
       run_vkslam({"dsslam-tables", "--out", out.string(), "--sequences", "walking_sideways"}),
       "walking_sideways");
+  expect_one_line_error(
+      run_vkslam({"dsslam-tables", "--out", out.string(), "--methods", "none,empty,none"}),
+      "--methods none: named twice");
   expect_one_line_error(
       run_vkslam({"dsslam-tables", "--out", out.string(), "--moving-baseline", "0"}),
       "--moving-baseline");

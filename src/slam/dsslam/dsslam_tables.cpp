@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -57,6 +58,9 @@ std::vector<T> chosen(const std::vector<T>& all, const std::vector<std::string>&
   }
   std::vector<T> out;
   for (const std::string& n : names) {
+    if (std::count(names.begin(), names.end(), n) > 1) {
+      throw Error(std::string(what) + " " + n + ": named twice");
+    }
     const auto it =
         std::find_if(all.begin(), all.end(), [&](const T& t) { return name_of(t) == n; });
     if (it == all.end()) {
@@ -127,7 +131,21 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   // "empty" runs each world again with no one in it: the same room, camera path and noise.
   const bool empty_rooms = std::find(methods.begin(), methods.end(), "empty") != methods.end();
   const std::string empty_suffix = "_empty";
+  // Without its people a world is its camera path's: walking_static's and sitting_static's are one
+  // world (byte for byte), rendered and run once; the later sequence links to the earlier's.
+  std::vector<std::optional<std::size_t>> empty_twin(sequences.size());
+  std::size_t twins = 0;
+  for (std::size_t i = 0; i < sequences.size(); ++i) {
+    for (std::size_t j = 0; j < i && !empty_twin[i]; ++j) {
+      if (sequences[j].motion == sequences[i].motion) {
+        empty_twin[i] = j;
+        ++twins;
+      }
+    }
+  }
   const std::size_t worlds = std::size_t{options.seeds} * sequences.size();
+  const std::size_t empty_worlds = empty_rooms ? worlds - options.seeds * twins : 0;
+  const std::size_t runs = worlds * (methods.size() - (empty_rooms ? 1 : 0)) + empty_worlds;
   // One line a step: which of how many, and the time left at the pace of the steps done so far.
   const auto announce = [&](const char* phase, std::size_t done, std::size_t total,
                             std::chrono::steady_clock::time_point since, const std::string& what) {
@@ -148,10 +166,11 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   {
     const auto rendering_started = std::chrono::steady_clock::now();
     std::size_t rendered = 0;
-    const std::size_t renders = worlds * (empty_rooms ? 2 : 1);
+    const std::size_t renders = worlds + empty_worlds;
     vk::Context context;
     for (std::uint32_t seed = options.seed; seed < options.seed + options.seeds; ++seed) {
-      for (const TableSequence& s : sequences) {
+      for (std::size_t i = 0; i < sequences.size(); ++i) {
+        const TableSequence& s = sequences[i];
         synth::WorldConfig world;
         world.camera.width = options.width;
         world.camera.height = options.height;
@@ -169,7 +188,11 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         announce("rendering", rendered++, renders, rendering_started, sequence_dir(s, seed));
         write_synthetic_sequence(context, world, out.path() / "sequences" / sequence_dir(s, seed),
                                  options.quiet);
-        if (empty_rooms) {
+        if (empty_rooms && empty_twin[i]) {
+          fs::create_directory_symlink(
+              sequence_dir(sequences[*empty_twin[i]], seed) + empty_suffix,
+              out.path() / "sequences" / (sequence_dir(s, seed) + empty_suffix));
+        } else if (empty_rooms) {
           world.people = 0;
           announce("rendering", rendered++, renders, rendering_started,
                    sequence_dir(s, seed) + " without its people");
@@ -183,10 +206,24 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
   const auto runs_started = std::chrono::steady_clock::now();
   std::size_t ran = 0;
   for (std::uint32_t seed = options.seed; seed < options.seed + options.seeds; ++seed) {
-    for (const TableSequence& s : sequences) {
+    for (std::size_t i = 0; i < sequences.size(); ++i) {
+      const TableSequence& s = sequences[i];
       const std::string name = sequence_dir(s, seed);
       const auto dataset = open_dataset(out.path() / "sequences" / name);
       for (const std::string& m : methods) {
+        if (m == "empty" && empty_twin[i]) {
+          const TableSequence& twin = sequences[*empty_twin[i]];
+          const auto twins_run = std::find_if(entries.begin(), entries.end(), [&](const auto& e) {
+            return e.sequence == twin.name && e.seed == seed && e.method == m;
+          });
+          TableEntry entry = *twins_run;
+          entry.sequence = s.name;
+          entries.push_back(entry);
+          fs::create_directories(out.path() / "runs" / name);
+          fs::create_directory_symlink(fs::path("..") / sequence_dir(twin, seed) / m,
+                                       out.path() / "runs" / name / m);
+          continue;
+        }
         DsslamRunOptions run = options.run;
         run.quiet = options.quiet;
         run.dense = false;
@@ -198,7 +235,7 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
           run.segmentation = options.model;
           run.precision = m == "int8" ? cnn::Precision::Int8 : cnn::Precision::Fp32;
         }
-        announce("run", ran++, worlds * methods.size(), runs_started, name + ", " + m);
+        announce("run", ran++, runs, runs_started, name + ", " + m);
         const DsslamRunSummary r =
             m == "empty"
                 ? run_dsslam(*open_dataset(out.path() / "sequences" / (name + empty_suffix)), run,

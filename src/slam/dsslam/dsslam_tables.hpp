@@ -55,10 +55,11 @@ struct TableEntry {
 };
 
 // Renders the sequences into out/sequences/ (and, for "empty", each again without its people, as
-// <sequence>_empty), runs every method into out/runs/<sequence>/<method>/ (<sequence>_seed<k>
-// with more than one world) and writes tables.md, tables.json and
-// ate_rmse.png, into a folder swapped in when complete. Throws vkslam::Error for an unknown
-// sequence or method.
+// <sequence>_empty: a link to an earlier sequence's where the two share a camera motion, as
+// sitting_static and walking_static do, and so are one world without people), runs every method
+// into out/runs/<sequence>/<method>/ (<sequence>_seed<k> with more than one world; the empty run
+// of a linked world links to its twin's) and writes tables.md, tables.json and ate_rmse.png, into
+// a folder swapped in when complete. Throws vkslam::Error for an unknown sequence or method.
 std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options,
                                           const std::filesystem::path& out_dir);
 
