@@ -31,6 +31,16 @@ std::filesystem::path binary_holding_this_code() {
 
 }  // namespace
 
+KernelDesc image_kernel_desc(std::string shader, std::uint32_t storage_buffers,
+                             std::uint32_t local_x, std::uint32_t local_y) {
+  KernelDesc desc;
+  desc.shader = std::move(shader);
+  desc.storage_buffers = storage_buffers;
+  desc.workgroup_invocations = local_x * local_y;
+  desc.spec.set(0, local_x).set(1, local_y);
+  return desc;
+}
+
 std::filesystem::path shader_dir() {
   if (const char* dir = std::getenv("VKSLAM_SHADER_DIR"); dir && *dir) {
     return dir;
@@ -39,6 +49,9 @@ std::filesystem::path shader_dir() {
   // The install layout (and the build tree's, which mirrors it): bin/ or lib/ beside share/.
   const bool in_library = binary.filename().string().rfind("lib", 0) == 0 &&
                           binary.filename().string().find(".so") != std::string::npos;
+  // The two are one path unless the library directory is deeper, as Debian's multiarch
+  // lib/x86_64-linux-gnu under /usr.
+  // NOLINTNEXTLINE(bugprone-branch-clone)
   return binary.parent_path() / (in_library ? VKSLAM_LIB_TO_SHADERS : VKSLAM_BIN_TO_SHADERS);
 }
 

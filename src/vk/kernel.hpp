@@ -44,6 +44,11 @@ struct KernelDesc {
   std::uint32_t bram_bytes = 0;             // shared memory the shader declares: the Bram tier
 };
 
+// A kernel over an image (a 2-D grid) whose workgroup size is its specialization constants 0 (x)
+// and 1 (y), as the image kernels declare it: `layout(local_size_x_id = 0, local_size_y_id = 1)`.
+KernelDesc image_kernel_desc(std::string shader, std::uint32_t storage_buffers,
+                             std::uint32_t local_x, std::uint32_t local_y);
+
 // The folder of compiled shaders: VKSLAM_SHADER_DIR, else found relative to the binary that holds
 // this code, in the install layout: <prefix>/lib/libvkslam.so or <prefix>/bin/<executable> ->
 // <prefix>/share/vkslam/shaders (the build tree has the same layout).

@@ -25,15 +25,6 @@ void check_size(MapSize size, const char* what) {
   }
 }
 
-vk::KernelDesc desc(const char* shader, std::uint32_t buffers) {
-  vk::KernelDesc d;
-  d.shader = shader;
-  d.storage_buffers = buffers;
-  d.workgroup_invocations = kLocalX;
-  d.spec.set(0, kLocalX).set(1, 1u);
-  return d;
-}
-
 std::size_t pixels(MapSize size) {
   return static_cast<std::size_t>(size.width) * size.height;
 }
@@ -71,7 +62,7 @@ DynamicFilterConfig resolved(DynamicFilterConfig config, MapSize depth_size) {
 }
 
 vk::KernelDesc mask_resize_desc(MapSize person_size, MapSize depth_size, float person_threshold) {
-  vk::KernelDesc d = desc("dynfilter/mask_resize", 2);
+  vk::KernelDesc d = vk::image_kernel_desc("dynfilter/mask_resize", 2, kLocalX, 1);
   d.spec.set(2, static_cast<std::uint32_t>(person_size.width))
       .set(3, static_cast<std::uint32_t>(person_size.height))
       .set(4, static_cast<std::uint32_t>(depth_size.width))
@@ -81,7 +72,7 @@ vk::KernelDesc mask_resize_desc(MapSize person_size, MapSize depth_size, float p
 }
 
 vk::KernelDesc mean_filter_rows_desc(MapSize depth_size, int kernel_w) {
-  vk::KernelDesc d = desc("dynfilter/mean_filter_rows", 2);
+  vk::KernelDesc d = vk::image_kernel_desc("dynfilter/mean_filter_rows", 2, kLocalX, 1);
   d.spec.set(2, static_cast<std::uint32_t>(depth_size.width))
       .set(3, static_cast<std::uint32_t>(depth_size.height))
       .set(4, kernel_w);
@@ -89,7 +80,7 @@ vk::KernelDesc mean_filter_rows_desc(MapSize depth_size, int kernel_w) {
 }
 
 vk::KernelDesc mean_filter_cols_desc(MapSize depth_size, int kernel_w, int kernel_h) {
-  vk::KernelDesc d = desc("dynfilter/mean_filter_cols", 2);
+  vk::KernelDesc d = vk::image_kernel_desc("dynfilter/mean_filter_cols", 2, kLocalX, 1);
   d.spec.set(2, static_cast<std::uint32_t>(depth_size.width))
       .set(3, static_cast<std::uint32_t>(depth_size.height))
       .set(4, kernel_w)
@@ -98,7 +89,7 @@ vk::KernelDesc mean_filter_cols_desc(MapSize depth_size, int kernel_w, int kerne
 }
 
 vk::KernelDesc apply_mask_desc(MapSize depth_size, float beta) {
-  vk::KernelDesc d = desc("dynfilter/apply_mask", 4);
+  vk::KernelDesc d = vk::image_kernel_desc("dynfilter/apply_mask", 4, kLocalX, 1);
   d.spec.set(2, static_cast<std::uint32_t>(depth_size.width))
       .set(3, static_cast<std::uint32_t>(depth_size.height))
       .set(4, beta);

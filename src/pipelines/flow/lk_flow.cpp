@@ -29,15 +29,6 @@ std::size_t area(ImageSize size) {
   return static_cast<std::size_t>(size.width) * static_cast<std::size_t>(size.height);
 }
 
-vk::KernelDesc image_desc(const char* shader, std::uint32_t buffers) {
-  vk::KernelDesc d;
-  d.shader = shader;
-  d.storage_buffers = buffers;
-  d.workgroup_invocations = kLocalX;
-  d.spec.set(0, kLocalX).set(1, 1u);
-  return d;
-}
-
 vk::Groups image_groups(ImageSize size) {
   return {vk::groups_for(static_cast<std::uint32_t>(size.width), kLocalX),
           static_cast<std::uint32_t>(size.height), 1};
@@ -89,20 +80,20 @@ std::vector<LevelPlace> pyramid_layout(ImageSize image, int levels) {
 }
 
 vk::KernelDesc unpack_gray_desc(ImageSize image) {
-  vk::KernelDesc d = image_desc("flow/unpack_gray", 2);
+  vk::KernelDesc d = vk::image_kernel_desc("flow/unpack_gray", 2, kLocalX, 1);
   d.spec.set(2, static_cast<std::uint32_t>(image.width))
       .set(3, static_cast<std::uint32_t>(image.height));
   return d;
 }
 
 vk::KernelDesc pyr_down_desc() {
-  vk::KernelDesc d = image_desc("flow/pyr_down", 1);
+  vk::KernelDesc d = vk::image_kernel_desc("flow/pyr_down", 1, kLocalX, 1);
   d.push_constant_bytes = sizeof(PyrDownPush);
   return d;
 }
 
 vk::KernelDesc scharr_desc() {
-  vk::KernelDesc d = image_desc("flow/scharr", 2);
+  vk::KernelDesc d = vk::image_kernel_desc("flow/scharr", 2, kLocalX, 1);
   d.push_constant_bytes = sizeof(ScharrPush);
   return d;
 }

@@ -30,15 +30,6 @@ void check_size(ImageSize size, const char* what) {
   }
 }
 
-vk::KernelDesc base_desc(const char* shader, std::uint32_t buffers, LocalSize local) {
-  vk::KernelDesc desc;
-  desc.shader = shader;
-  desc.storage_buffers = buffers;
-  desc.workgroup_invocations = local.x * local.y;
-  desc.spec.set(0, local.x).set(1, local.y);
-  return desc;
-}
-
 vk::Groups groups_over(ImageSize size, LocalSize local) {
   return {vk::groups_for(size.width, local.x), vk::groups_for(size.height, local.y), 1};
 }
@@ -100,7 +91,8 @@ std::size_t depth_raw_bytes(ImageSize input) {
 
 vk::KernelDesc mm2meters_desc(ImageSize input, std::uint32_t ratio) {
   const ImageSize out = compute_size(input, ratio);
-  vk::KernelDesc desc = base_desc("kfusion/mm2meters", 3, kPointwiseLocal);
+  vk::KernelDesc desc =
+      vk::image_kernel_desc("kfusion/mm2meters", 3, kPointwiseLocal.x, kPointwiseLocal.y);
   desc.push_constant_bytes = sizeof(Mm2MetersPush);
   desc.spec.set(2, input.width).set(3, out.width).set(4, out.height).set(5, ratio);
   return desc;
@@ -126,7 +118,8 @@ vk::KernelDesc bilateral_filter_desc(ImageSize compute, float e_delta, float gau
     throw Error("bilateral filter: e_delta must be positive");
   }
   const auto g = bilateral_gaussian(gaussian_delta);
-  vk::KernelDesc desc = base_desc("kfusion/bilateral_filter", 2, kBilateralLocal);
+  vk::KernelDesc desc =
+      vk::image_kernel_desc("kfusion/bilateral_filter", 2, kBilateralLocal.x, kBilateralLocal.y);
   desc.spec.set(2, compute.width).set(3, compute.height);
   for (std::uint32_t i = 0; i < g.size(); ++i) {
     desc.spec.set(4 + i, g[i]);
@@ -149,7 +142,8 @@ vk::KernelDesc half_sample_desc(ImageSize input, float e_d) {
     throw Error("half sample: a " + std::to_string(input.width) + "x" +
                 std::to_string(input.height) + " image has no half");
   }
-  vk::KernelDesc desc = base_desc("kfusion/half_sample_robust", 2, kPointwiseLocal);
+  vk::KernelDesc desc =
+      vk::image_kernel_desc("kfusion/half_sample_robust", 2, kPointwiseLocal.x, kPointwiseLocal.y);
   desc.spec.set(2, input.width).set(3, out.width).set(4, out.height).set(5, e_d);
   return desc;
 }
@@ -171,7 +165,8 @@ Depth2VertexPush depth2vertex_push(const CameraK& k) {
 
 vk::KernelDesc depth2vertex_desc(ImageSize size) {
   check_size(size, "depth2vertex");
-  vk::KernelDesc desc = base_desc("kfusion/depth2vertex", 2, kPointwiseLocal);
+  vk::KernelDesc desc =
+      vk::image_kernel_desc("kfusion/depth2vertex", 2, kPointwiseLocal.x, kPointwiseLocal.y);
   desc.push_constant_bytes = sizeof(Depth2VertexPush);
   desc.spec.set(2, size.width).set(3, size.height);
   return desc;
@@ -185,7 +180,8 @@ vk::Groups depth2vertex_groups(ImageSize size) {
 
 vk::KernelDesc vertex2normal_desc(ImageSize size) {
   check_size(size, "vertex2normal");
-  vk::KernelDesc desc = base_desc("kfusion/vertex2normal", 2, kNormalLocal);
+  vk::KernelDesc desc =
+      vk::image_kernel_desc("kfusion/vertex2normal", 2, kNormalLocal.x, kNormalLocal.y);
   desc.spec.set(2, size.width).set(3, size.height);
   return desc;
 }

@@ -74,12 +74,9 @@ int reflect101(int p, int len) {
 }
 
 vk::KernelDesc pyramid_level_desc() {
-  vk::KernelDesc desc;
-  desc.shader = "orb/pyramid_level";
-  desc.storage_buffers = 3;
+  vk::KernelDesc desc = vk::image_kernel_desc("orb/pyramid_level", 3, kLocalX, kLocalY);
   desc.push_constant_bytes = sizeof(PyramidLevelPush);
-  desc.workgroup_invocations = kLocalX * kLocalY;
-  desc.spec.set(0, kLocalX).set(1, kLocalY).set(2, kStripRows);
+  desc.spec.set(2, kStripRows);
   return desc;
 }
 
