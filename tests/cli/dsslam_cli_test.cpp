@@ -151,13 +151,20 @@ double mask_share(const fs::path& masks) {
   return all > 0 ? set / all : -1;
 }
 
+// A table small enough for a test: 10 frames at 160x120 a world, with the rest of its options.
+CommandResult small_tables(const fs::path& out, std::vector<std::string> options) {
+  std::vector<std::string> args{"dsslam-tables", "--out", out.string(), "--frames", "10",
+                                "--width",       "160",   "--height",   "120"};
+  args.insert(args.end(), options.begin(), options.end());
+  return run_vkslam(args);
+}
+
 TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
   const TempDir dir;
   const fs::path out = dir / "tables";
   const CommandResult r =
-      run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "160",
-                  "--height", "120", "--sequences", "walking_static", "--methods",
-                  "none,oracle,empty", "--seed", "3", "--seeds", "2", "--json"});
+      small_tables(out, {"--sequences", "walking_static", "--methods", "none,oracle,empty",
+                         "--seed", "3", "--seeds", "2", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, testing::Not(HasSubstr(kValidation)));
   const nlohmann::json entries = nlohmann::json::parse(r.out);
@@ -213,10 +220,8 @@ TEST(DsslamCli, TablesOverTwoWorldsListEachWorldAndTheirMedian) {
 // A table takes half an hour: each step says which of how many it is and the time left.
 TEST(DsslamCli, TablesSayWhichStepOfHowManyAndTheTimeLeft) {
   const TempDir dir;
-  const CommandResult r =
-      run_vkslam({"dsslam-tables", "--out", (dir / "tables").string(), "--frames", "10", "--width",
-                  "160", "--height", "120", "--sequences", "walking_static", "--methods",
-                  "none,empty", "--seeds", "1"});
+  const CommandResult r = small_tables(
+      dir / "tables", {"--sequences", "walking_static", "--methods", "none,empty", "--seeds", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("dsslam-tables: rendering 1 of 2: walking_static\n"));
   EXPECT_THAT(r.err, HasSubstr("dsslam-tables: rendering 2 of 2: walking_static without its "
@@ -233,9 +238,8 @@ TEST(DsslamCli, TheStaticSequencesShareTheirEmptyWorld) {
   const TempDir dir;
   const fs::path out = dir / "tables";
   const CommandResult r =
-      run_vkslam({"dsslam-tables", "--out", out.string(), "--frames", "10", "--width", "160",
-                  "--height", "120", "--sequences", "walking_static,sitting_static", "--methods",
-                  "none,empty", "--seed", "2", "--seeds", "1"});
+      small_tables(out, {"--sequences", "walking_static,sitting_static", "--methods", "none,empty",
+                         "--seed", "2", "--seeds", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, testing::ContainsRegex("dsslam-tables: rendering 3 of 3: sitting_static \\("));
   EXPECT_THAT(r.err, testing::Not(HasSubstr("sitting_static without its people")));
