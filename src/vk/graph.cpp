@@ -202,21 +202,25 @@ Graph::~Graph() {
   }
 }
 
-Node& Graph::dispatch(std::string name, const Kernel& kernel, Groups groups) {
-  if (recorded_) {
-    throw Error("graph '" + name_ + "': cannot add node '" + name + "' after recording");
-  }
+void Graph::check_groups(const std::string& node, Groups groups) const {
   const DeviceInfo& info = context_->info();
   const std::uint32_t g[3] = {groups.x, groups.y, groups.z};
   for (int i = 0; i < 3; ++i) {
     if (g[i] == 0 || g[i] > info.max_workgroup_count[i]) {
-      throw Error("graph '" + name_ + "', node '" + name + "': " + std::to_string(g[i]) +
+      throw Error("graph '" + name_ + "', node '" + node + "': " + std::to_string(g[i]) +
                   " workgroups along axis " + std::to_string(i) + " (device allows 1.." +
                   std::to_string(info.max_workgroup_count[i]) + ", maxComputeWorkGroupCount)" +
                   (g[i] == 0 ? std::string()
                              : ": lower the image size, volume resolution or network size"));
     }
   }
+}
+
+Node& Graph::dispatch(std::string name, const Kernel& kernel, Groups groups) {
+  if (recorded_) {
+    throw Error("graph '" + name_ + "': cannot add node '" + name + "' after recording");
+  }
+  check_groups(name, groups);
   Node& node = nodes_.emplace_back();
   node.name_ = std::move(name);
   node.kernel_ = &kernel;
@@ -370,6 +374,15 @@ void Graph::record() {
   alloc.commandBufferCount = 1;
   check(vkAllocateCommandBuffers(device, &alloc, &command_buffer_),
         "graph '" + name_ + "': vkAllocateCommandBuffers");
+  record_commands();
+  node_ms_.assign(nodes_.size(), {});
+}
+
+// Records the nodes and their barriers into the command buffer, anew (the last run has ended).
+void Graph::record_commands() {
+  const bool timestamps = query_pool_ != VK_NULL_HANDLE;
+  const auto query_count = static_cast<std::uint32_t>(2 * nodes_.size());
+  check(vkResetCommandBuffer(command_buffer_, 0), "vkResetCommandBuffer");
   VkCommandBufferBeginInfo begin{};
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
   check(vkBeginCommandBuffer(command_buffer_, &begin), "vkBeginCommandBuffer");
@@ -412,11 +425,27 @@ void Graph::record() {
   }
   record_barriers(cmd, before[nodes_.size()]);
   check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
-  node_ms_.assign(nodes_.size(), {});
+  commands_stale_ = false;
+}
+
+void Graph::set_groups(const Node& node, Groups groups) {
+  const auto it =
+      std::find_if(nodes_.begin(), nodes_.end(), [&](const Node& n) { return &n == &node; });
+  if (it == nodes_.end() || !it->kernel_) {
+    throw Error("graph '" + name_ + "': node '" + node.name() + "' is no dispatch of this graph");
+  }
+  check_groups(it->name_, groups);
+  if (it->groups_.x != groups.x || it->groups_.y != groups.y || it->groups_.z != groups.z) {
+    it->groups_ = groups;
+    commands_stale_ = recorded_;
+  }
 }
 
 void Graph::run() {
   record();
+  if (commands_stale_) {
+    record_commands();
+  }
   context_->submit_and_wait(command_buffer_);
   ++runs_;
   if (!query_pool_) {

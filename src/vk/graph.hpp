@@ -127,6 +127,10 @@ class Graph {
   void record();
   // Submits the recorded command buffer, waits for it and reads the node timestamps.
   void run();
+  // Changes how many workgroups a dispatch node of this graph runs from the next run on, which
+  // records the command buffer again (its barriers and bindings stay): a kernel with one
+  // workgroup an item, where the items a run has vary, dispatches only those there are.
+  void set_groups(const Node& node, Groups groups);
 
   const std::string& name() const { return name_; }
   const std::deque<Node>& nodes() const { return nodes_; }
@@ -140,6 +144,8 @@ class Graph {
  private:
   void plan_barriers();
   void create_descriptors();
+  void record_commands();
+  void check_groups(const std::string& node, Groups groups) const;
 
   Context* context_;
   std::string name_;
@@ -157,6 +163,7 @@ class Graph {
   std::vector<NodeHistory> node_ms_;
   std::size_t runs_ = 0;
   bool recorded_ = false;
+  bool commands_stale_ = false;  // a node's groups changed since the command buffer was recorded
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
   VkQueryPool query_pool_ = VK_NULL_HANDLE;
   VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;

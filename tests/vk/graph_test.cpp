@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "support/vulkan.hpp"
@@ -259,6 +260,38 @@ TEST_F(GraphTest, PingPongAccumulatesAcrossReplays) {
   for (std::uint32_t i = 0; i < kCount; ++i) {
     ASSERT_FLOAT_EQ(out[i], 32.0f * in[i]);
   }
+}
+
+// set_groups: each run covers the workgroups set last, and only those (the rest of the output
+// keeps its poison), in a chain whose other node keeps its own.
+TEST_F(GraphTest, SetGroupsChangesTheWorkgroupsOfTheNextRuns) {
+  vk::Buffer a = make("a"), b = make("b"), c = make("c", vk::Tier::Host);
+  vk::Graph graph(context, "varying");
+  scale(graph, "times two", a, b, 2);
+  const vk::Node& varying = scale(graph, "times three", b, c, 3);
+  const std::uint32_t all = vk::groups_for(kCount, 64);
+  for (const std::uint32_t groups : {all, 5u, 1u, 17u, all}) {
+    graph.set_groups(varying, {groups});
+    const auto in = random_floats(kCount);
+    a.upload(std::span<const float>(in));
+    c.fill(0x7FC00000u);
+    graph.run();
+    const auto out = c.download_as<float>(kCount);
+    for (std::uint32_t i = 0; i < kCount; ++i) {
+      if (i < 64 * groups) {
+        ASSERT_FLOAT_EQ(out[i], 6.0f * in[i]) << groups << " groups, element " << i;
+      } else {
+        ASSERT_TRUE(std::isnan(out[i])) << groups << " groups, element " << i;
+      }
+    }
+    EXPECT_EQ(graph.nodes().back().groups().x, groups);
+  }
+  EXPECT_EQ(graph.runs(), 5u);
+  vk::Graph other(context, "other");
+  const vk::Node& foreign = scale(other, "foreign", a, b, 1);
+  EXPECT_THROW(graph.set_groups(foreign, {1}), Error);
+  EXPECT_THROW(graph.set_groups(varying, {0}), Error);
+  EXPECT_THROW(graph.set_groups(varying, {context.info().max_workgroup_count[0] + 1u}), Error);
 }
 
 TEST_F(GraphTest, TimesEveryNodeOnEveryRun) {

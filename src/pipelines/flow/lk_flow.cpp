@@ -171,12 +171,16 @@ struct PyramidalLk::Impl {
           .write(1, gradients)
           .push(push);
     }
-    graph.dispatch("flow/lk_track", track_kernel, {static_cast<std::uint32_t>(max_points), 1, 1})
-        .read(0, previous_pyramid)
-        .read(1, gradients)
-        .read(2, current_pyramid)
-        .read(3, points)
-        .write(4, tracks);
+    // One workgroup a point, and each run dispatches as many as it has points (set_groups): on
+    // lavapipe an idle workgroup costs about half a busy one.
+    track_node = &graph
+                      .dispatch("flow/lk_track", track_kernel,
+                                {static_cast<std::uint32_t>(max_points), 1, 1})
+                      .read(0, previous_pyramid)
+                      .read(1, gradients)
+                      .read(2, current_pyramid)
+                      .read(3, points)
+                      .write(4, tracks);
     graph.record();
   }
 
@@ -196,6 +200,7 @@ struct PyramidalLk::Impl {
       tracks;
   vk::Kernel unpack_kernel, pyr_down_kernel, scharr_kernel, track_kernel;
   vk::Graph graph;
+  const vk::Node* track_node = nullptr;
 };
 
 PyramidalLk::PyramidalLk(vk::Context& context, ImageSize image, std::size_t max_points,
@@ -253,6 +258,7 @@ FlowResult PyramidalLk::track(const cv::Mat& previous, const cv::Mat& current,
   std::vector<std::uint32_t> header{static_cast<std::uint32_t>(points.size()), 0, 0, 0};
   impl_->points.upload(header.data(), kPointsHeader);
   impl_->points.upload(points.data(), points.size() * 8, kPointsHeader);
+  impl_->graph.set_groups(*impl_->track_node, {static_cast<std::uint32_t>(points.size()), 1, 1});
   impl_->graph.run();
   const auto tracks = impl_->tracks.download_as<Track>(points.size());
   result.tracked.reserve(points.size());

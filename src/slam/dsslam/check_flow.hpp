@@ -6,7 +6,7 @@
 // download for the device), and the place with the smaller median runs from then on. Until it
 // has decided, the host's tracks are the ones used, so that the trial does not change a run.
 //
-// On lavapipe the device is the same CPU cores, and OpenCV's fixed-point SIMD code is some 20
+// On lavapipe the device is the same CPU cores, and OpenCV's fixed-point SIMD code is some 15
 // times faster (docs/benchmarks.md, "The check's flow on the device"). On a discrete GPU it has
 // not been measured; the trial measures it wherever it runs.
 #include <cstddef>

@@ -159,6 +159,42 @@ TEST(PyramidalLk, TracksMatchTheReferenceAndTheTrueMotion) {
   EXPECT_LT(median(truth_error), 0.1);
 }
 
+// One graph, runs of different point counts (it dispatches a workgroup a point): each run's
+// tracks are its own points', none left over from a run with fewer or more.
+TEST(PyramidalLk, EachRunTracksAllItsPointsWhateverTheLastRunHad) {
+  std::mt19937 rng(53);
+  const cv::Mat previous = random_texture({320, 240}, rng);
+  cv::Matx23d motion;
+  const cv::Mat current = warped(previous, -2.0, {-3.1, 5.2}, motion);
+  std::vector<cv::Point2f> corners = corners_of(previous, 600);
+  ASSERT_GT(corners.size(), 300u);
+  std::shuffle(corners.begin(), corners.end(), rng);
+  const LkParams params;
+  PyramidalLk lk(test::context(), {320, 240}, 1000, params);
+  for (const std::size_t count :
+       {std::size_t{300}, std::size_t{40}, std::size_t{1}, corners.size(), std::size_t{7}}) {
+    SCOPED_TRACE(std::to_string(count) + " points");
+    const std::vector<cv::Point2f> points(corners.end() - static_cast<std::ptrdiff_t>(count),
+                                          corners.end());
+    lk.poison_outputs(kPoison);
+    const FlowResult gpu = lk.track(previous, current, points);
+    const std::vector<TrackReference> ref = track_reference(previous, current, points, params);
+    ASSERT_EQ(gpu.tracked.size(), count);
+    std::size_t agree = 0, close = 0, both = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      agree += (gpu.found[i] == 1) == ref[i].found;
+      if (gpu.found[i] && ref[i].found) {
+        ++both;
+        close += std::hypot(gpu.tracked[i].x - ref[i].position.x,
+                            gpu.tracked[i].y - ref[i].position.y) < 0.01;
+      }
+    }
+    EXPECT_GE(agree, count * 98 / 100);
+    EXPECT_GE(close, both * 97 / 100);
+    EXPECT_GE(both, count * 9 / 10);
+  }
+}
+
 // Rendered frames have straight edges, where the window's normal matrix is nearly singular:
 // float against double must still agree there.
 TEST(PyramidalLk, TracksOfRenderedFramesMatchTheReference) {
