@@ -62,6 +62,20 @@ std::vector<float> random_floats(std::uint32_t n) {
   return v;
 }
 
+struct RunValues {
+  std::vector<float> in, out;
+};
+
+// One run of the graph on fresh random values in `in`, with `out` poisoned (NaN) first.
+RunValues run_on_fresh_input(vk::Graph& graph, vk::Buffer& in, vk::Buffer& out) {
+  RunValues v{random_floats(kCount), {}};
+  in.upload(std::span<const float>(v.in));
+  out.fill(0x7FC00000u);
+  graph.run();
+  v.out = out.download_as<float>(kCount);
+  return v;
+}
+
 TEST_F(GraphTest, ReadAfterWriteGetsAShaderWriteToReadBarrier) {
   vk::Buffer a = make("a"), b = make("b"), c = make("c");
   vk::Graph graph(context, "raw");
@@ -234,13 +248,9 @@ TEST_F(GraphTest, ChainComputesTheRightValuesOnEveryReplay) {
   scale(graph, "times two", a, b, 2);
   scale(graph, "times three", b, c, 3);
   for (int replay = 0; replay < 3; ++replay) {
-    const auto in = random_floats(kCount);
-    a.upload(std::span<const float>(in));
-    c.fill(0x7FC00000u);
-    graph.run();
-    const auto out = c.download_as<float>(kCount);
+    const RunValues v = run_on_fresh_input(graph, a, c);
     for (std::uint32_t i = 0; i < kCount; ++i) {
-      ASSERT_FLOAT_EQ(out[i], 6.0f * in[i]) << "replay " << replay << " element " << i;
+      ASSERT_FLOAT_EQ(v.out[i], 6.0f * v.in[i]) << "replay " << replay << " element " << i;
     }
   }
   EXPECT_EQ(graph.runs(), 3u);
@@ -272,16 +282,12 @@ TEST_F(GraphTest, SetGroupsChangesTheWorkgroupsOfTheNextRuns) {
   const std::uint32_t all = vk::groups_for(kCount, 64);
   for (const std::uint32_t groups : {all, 5u, 1u, 17u, all}) {
     graph.set_groups(varying, {groups});
-    const auto in = random_floats(kCount);
-    a.upload(std::span<const float>(in));
-    c.fill(0x7FC00000u);
-    graph.run();
-    const auto out = c.download_as<float>(kCount);
+    const RunValues v = run_on_fresh_input(graph, a, c);
     for (std::uint32_t i = 0; i < kCount; ++i) {
       if (i < 64 * groups) {
-        ASSERT_FLOAT_EQ(out[i], 6.0f * in[i]) << groups << " groups, element " << i;
+        ASSERT_FLOAT_EQ(v.out[i], 6.0f * v.in[i]) << groups << " groups, element " << i;
       } else {
-        ASSERT_TRUE(std::isnan(out[i])) << groups << " groups, element " << i;
+        ASSERT_TRUE(std::isnan(v.out[i])) << groups << " groups, element " << i;
       }
     }
     EXPECT_EQ(graph.nodes().back().groups().x, groups);
