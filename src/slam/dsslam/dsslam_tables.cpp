@@ -425,7 +425,9 @@ std::string format_tables_markdown(const std::vector<TableEntry>& all_worlds) {
      << (empty_rooms ? "none / empty is how many times the people multiply the error of the run "
                        "without filtering, against the same world without them. Filtering at "
                        "best brings a run back to about the empty world's error, so where this "
-                       "ratio is under 10 a 10-fold cut is out of reach.\n\n"
+                       "ratio is under 10 a 10-fold cut is out of reach. Without their people "
+                       "walking_static and sitting_static are one world (a static camera): a "
+                       "table with both runs it once.\n\n"
                      : "")
      << "| Sequence | ATE RMSE none / oracle | none / fp32 | int8 / fp32 |"
      << (empty_rooms ? " none / empty |" : "")
