@@ -252,26 +252,13 @@ TEST(DsslamCli, TheStaticSequencesShareTheirEmptyWorld) {
   // The claim the link rests on: sitting_static rendered with no one in it, as `vkslam synth`
   // renders it, is walking_static's empty world to the byte.
   const fs::path sitting_empty = dir / "sitting_empty";
-  const CommandResult synth = run_vkslam({"synth",
-                                          "--out",
-                                          sitting_empty.string(),
-                                          "--frames",
-                                          "10",
-                                          "--width",
-                                          "160",
-                                          "--height",
-                                          "120",
-                                          "--seed",
-                                          "2",
-                                          "--people",
-                                          "0",
-                                          "--motion",
-                                          "static",
-                                          "--people-action",
-                                          "sitting",
-                                          "--clothes",
-                                          "patterned",
-                                          "--quiet"});
+  std::vector<std::string> render{"synth", "--out", sitting_empty.string(), "--quiet"};
+  render.insert(render.end(),
+                {"--frames", "10", "--width", "160", "--height", "120", "--seed", "2"});
+  render.insert(render.end(),
+                {"--people", "0", "--motion", "static", "--people-action", "sitting"});
+  render.insert(render.end(), {"--clothes", "patterned"});
+  const CommandResult synth = run_vkslam(render);
   ASSERT_EQ(synth.exit_code, 0) << synth.err;
   const fs::path linked = out / "sequences" / "walking_static_empty";
   std::size_t compared = 0;
