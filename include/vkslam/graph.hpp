@@ -17,6 +17,7 @@ struct NodeInfo {
   std::string name;    // the node's name in its graph, for example "bilateral_filter" or "fast 3"
   std::string kernel;  // the shader it dispatches ("kfusion/bilateral_filter"), "" for a copy
   std::uint32_t groups[3] = {1, 1, 1};  // workgroups dispatched along x, y, z
+  bool indirect = false;  // the device sets the workgroups of each replay; groups are the most
   // GPU times in milliseconds from timestamps (all 0 where the device has none).
   double last_ms = 0;    // of the latest replay
   double median_ms = 0;  // over every replay so far

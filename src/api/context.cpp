@@ -81,6 +81,7 @@ GraphInfo describe_graph(const vk::Graph& graph) {
     n.groups[0] = node.groups().x;
     n.groups[1] = node.groups().y;
     n.groups[2] = node.groups().z;
+    n.indirect = node.indirect();
     if (i < timings.size()) {
       n.last_ms = timings[i].last_ms;
       n.median_ms = timings[i].median_ms;

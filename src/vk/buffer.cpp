@@ -75,8 +75,9 @@ Buffer::Buffer(Context& context, std::string name, std::size_t size_bytes, Tier 
   VkBufferCreateInfo create{};
   create.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
   create.size = size_;
+  // Any buffer may hold the workgroup counts of an indirect dispatch (Graph::dispatch_indirect).
   create.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                 VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+                 VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   create.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   if (const VkResult created = vkCreateBuffer(context.device(), &create, nullptr, &buffer_);
       created != VK_SUCCESS) {

@@ -26,7 +26,10 @@ struct StageAccess {
   VkAccessFlags write;
 };
 
-StageAccess stage_access(const Node& node) {
+StageAccess stage_access(const Node& node, const Node::Use& use) {
+  if (use.binding == Node::kIndirectArgs) {
+    return {VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT, 0};
+  }
   if (node.kernel() == nullptr) {
     return {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT,
             VK_ACCESS_TRANSFER_WRITE_BIT};
@@ -48,8 +51,8 @@ using StateMap = std::map<const Buffer*, BufferState>;
 std::vector<PlannedBarrier> plan_pass(const std::deque<Node>& nodes, StateMap& state) {
   std::vector<PlannedBarrier> planned;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const StageAccess sa = stage_access(nodes[i]);
     for (const Node::Use& use : nodes[i].uses()) {
+      const StageAccess sa = stage_access(nodes[i], use);
       BufferState& st = state[use.buffer];
       PlannedBarrier b;
       b.before_node = i;
@@ -150,7 +153,7 @@ Node& Node::use(std::uint32_t binding, Buffer& buffer, Access access, std::size_
       throw Error("node '" + name_ + "': binding " + std::to_string(binding) + " is bound twice");
     }
   }
-  if (kernel_ && binding >= kernel_->desc().storage_buffers) {
+  if (kernel_ && binding != kIndirectArgs && binding >= kernel_->desc().storage_buffers) {
     throw Error("node '" + name_ + "': binding " + std::to_string(binding) + " but kernel '" +
                 kernel_->name() + "' has " + std::to_string(kernel_->desc().storage_buffers));
   }
@@ -225,6 +228,21 @@ Node& Graph::dispatch(std::string name, const Kernel& kernel, Groups groups) {
   node.name_ = std::move(name);
   node.kernel_ = &kernel;
   node.groups_ = groups;
+  return node;
+}
+
+Node& Graph::dispatch_indirect(std::string name, const Kernel& kernel, const Buffer& args,
+                               std::size_t offset, Groups most) {
+  if (offset % 4 != 0 || offset > args.size() || args.size() - offset < 3 * sizeof(std::uint32_t)) {
+    throw Error("graph '" + name_ + "', node '" + name + "': workgroup counts at byte " +
+                std::to_string(offset) + " of '" + args.name() + "' (" +
+                std::to_string(args.size()) +
+                " bytes): they take 12 bytes at a multiple of 4 within the buffer");
+  }
+  Node& node = dispatch(std::move(name), kernel, most);
+  node.indirect_ = true;
+  node.indirect_offset_ = offset;
+  node.use(Node::kIndirectArgs, const_cast<Buffer&>(args), Access::Read, 3 * sizeof(std::uint32_t));
   return node;
 }
 
@@ -311,16 +329,22 @@ void Graph::create_descriptors() {
     alloc.pSetLayouts = &layout;
     check(vkAllocateDescriptorSets(device, &alloc, &node.set_),
           "graph '" + name_ + "': vkAllocateDescriptorSets");
-    std::vector<VkDescriptorBufferInfo> infos(node.uses_.size());
-    std::vector<VkWriteDescriptorSet> writes_(node.uses_.size());
-    for (std::size_t i = 0; i < node.uses_.size(); ++i) {
-      infos[i] = {node.uses_[i].buffer->handle(), 0, VK_WHOLE_SIZE};
-      writes_[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-      writes_[i].dstSet = node.set_;
-      writes_[i].dstBinding = node.uses_[i].binding;
-      writes_[i].descriptorCount = 1;
-      writes_[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      writes_[i].pBufferInfo = &infos[i];
+    // Reserved up front: each write points at its info.
+    std::vector<VkDescriptorBufferInfo> infos;
+    infos.reserve(node.uses_.size());
+    std::vector<VkWriteDescriptorSet> writes_;
+    for (const Node::Use& use : node.uses_) {
+      if (use.binding == Node::kIndirectArgs) {
+        continue;
+      }
+      infos.push_back({use.buffer->handle(), 0, VK_WHOLE_SIZE});
+      VkWriteDescriptorSet& w = writes_.emplace_back();
+      w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+      w.dstSet = node.set_;
+      w.dstBinding = use.binding;
+      w.descriptorCount = 1;
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      w.pBufferInfo = &infos.back();
     }
     vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes_.size()), writes_.data(), 0,
                            nullptr);
@@ -337,11 +361,13 @@ void Graph::record() {
   for (Node& node : nodes_) {
     if (node.kernel_) {
       const KernelDesc& desc = node.kernel_->desc();
-      if (node.uses_.size() != desc.storage_buffers) {
+      const auto bound = static_cast<std::size_t>(
+          std::count_if(node.uses_.begin(), node.uses_.end(),
+                        [](const Node::Use& u) { return u.binding != Node::kIndirectArgs; }));
+      if (bound != desc.storage_buffers) {
         throw Error("graph '" + name_ + "', node '" + node.name_ + "': binds " +
-                    std::to_string(node.uses_.size()) + " of the " +
-                    std::to_string(desc.storage_buffers) + " buffers kernel '" +
-                    node.kernel_->name() + "' needs");
+                    std::to_string(bound) + " of the " + std::to_string(desc.storage_buffers) +
+                    " buffers kernel '" + node.kernel_->name() + "' needs");
       }
       if (node.push_.size() != desc.push_constant_bytes) {
         throw Error("graph '" + name_ + "', node '" + node.name_ + "': " +
@@ -411,7 +437,14 @@ void Graph::record_commands() {
         vkCmdPushConstants(cmd, node.kernel_->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                            static_cast<std::uint32_t>(node.push_.size()), node.push_.data());
       }
-      vkCmdDispatch(cmd, node.groups_.x, node.groups_.y, node.groups_.z);
+      if (node.indirect_) {
+        const auto args = std::find_if(node.uses_.begin(), node.uses_.end(), [](const auto& u) {
+          return u.binding == Node::kIndirectArgs;
+        });
+        vkCmdDispatchIndirect(cmd, args->buffer->handle(), node.indirect_offset_);
+      } else {
+        vkCmdDispatch(cmd, node.groups_.x, node.groups_.y, node.groups_.z);
+      }
     } else {
       const Node::Use& src = node.uses_[0];
       const Node::Use& dst = node.uses_[1];
@@ -433,6 +466,10 @@ void Graph::set_groups(const Node& node, Groups groups) {
       std::find_if(nodes_.begin(), nodes_.end(), [&](const Node& n) { return &n == &node; });
   if (it == nodes_.end() || !it->kernel_) {
     throw Error("graph '" + name_ + "': node '" + node.name() + "' is no dispatch of this graph");
+  }
+  if (it->indirect_) {
+    throw Error("graph '" + name_ + "': node '" + node.name() +
+                "' is an indirect dispatch; the device sets its workgroups");
   }
   check_groups(it->name_, groups);
   if (it->groups_.x != groups.x || it->groups_.y != groups.y || it->groups_.z != groups.z) {

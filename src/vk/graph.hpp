@@ -64,11 +64,12 @@ struct NodeTiming {
 class Node {
  public:
   struct Use {
-    std::uint32_t binding;
+    std::uint32_t binding;  // kIndirectArgs: the dispatch's workgroup counts, not a binding
     Buffer* buffer;
     Access access;
     std::uint64_t bytes;
   };
+  static constexpr std::uint32_t kIndirectArgs = std::numeric_limits<std::uint32_t>::max();
 
   Node& read(std::uint32_t binding, const Buffer& buffer, std::size_t bytes = kWholeBuffer);
   Node& write(std::uint32_t binding, Buffer& buffer, std::size_t bytes = kWholeBuffer);
@@ -87,7 +88,9 @@ class Node {
   const std::string& name() const { return name_; }
   const std::vector<Use>& uses() const { return uses_; }
   const Kernel* kernel() const { return kernel_; }
+  // The workgroups it dispatches; for an indirect dispatch, the most it may.
   Groups groups() const { return groups_; }
+  bool indirect() const { return indirect_; }
   std::uint64_t bram_bytes() const { return bram_bytes_; }
   TierTraffic traffic() const;
 
@@ -99,6 +102,8 @@ class Node {
   const Kernel* kernel_ = nullptr;  // null for a copy node
   std::size_t copy_offset_ = 0;     // a copy node's destination offset
   Groups groups_;
+  bool indirect_ = false;
+  std::size_t indirect_offset_ = 0;
   std::vector<Use> uses_;
   std::vector<std::uint8_t> push_;
   std::uint64_t bram_bytes_ = 0;
@@ -117,6 +122,13 @@ class Graph {
 
   // Adds a dispatch of `kernel` over `groups` workgroups. Bind every binding of the kernel.
   Node& dispatch(std::string name, const Kernel& kernel, Groups groups);
+  // Adds a dispatch of `kernel` whose workgroups the device decides: an earlier node of the graph
+  // writes them to `args` at byte `offset` (a VkDispatchIndirectCommand, three uint32: x, y, z),
+  // within `most`, which the reports and models take for its size. For a kernel with one
+  // invocation an item whose count the device makes (the candidates a detector finds), so that
+  // it dispatches only as many workgroups as there are items, without a trip to the host.
+  Node& dispatch_indirect(std::string name, const Kernel& kernel, const Buffer& args,
+                          std::size_t offset, Groups most);
   // Adds a copy of the whole of `source` into `destination` from byte `destination_offset` (for
   // example a Host-tier buffer into a Dram one, or a level into its place in a packed pyramid).
   Node& copy(std::string name, const Buffer& source, Buffer& destination,
@@ -129,7 +141,8 @@ class Graph {
   void run();
   // Changes how many workgroups a dispatch node of this graph runs from the next run on, which
   // records the command buffer again (its barriers and bindings stay): a kernel with one
-  // workgroup an item, where the items a run has vary, dispatches only those there are.
+  // workgroup an item, where the items a run has vary, dispatches only those there are. Not for
+  // an indirect dispatch, whose groups the device sets.
   void set_groups(const Node& node, Groups groups);
 
   const std::string& name() const { return name_; }

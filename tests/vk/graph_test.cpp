@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -298,6 +299,81 @@ TEST_F(GraphTest, SetGroupsChangesTheWorkgroupsOfTheNextRuns) {
   EXPECT_THROW(graph.set_groups(foreign, {1}), Error);
   EXPECT_THROW(graph.set_groups(varying, {0}), Error);
   EXPECT_THROW(graph.set_groups(varying, {context.info().max_workgroup_count[0] + 1u}), Error);
+}
+
+// dispatch_indirect: the device counts the positive inputs and the next node runs the workgroups
+// that count needs, and only those, on every run; the count's write is made visible to the
+// indirect read, and the next run's write waits for that read.
+TEST_F(GraphTest, IndirectDispatchRunsTheWorkgroupsTheDeviceCounted) {
+  vk::KernelDesc desc;
+  desc.shader = "test/count_groups";
+  desc.storage_buffers = 2;
+  desc.push_constant_bytes = sizeof(std::uint32_t);
+  desc.workgroup_invocations = 64;
+  const vk::Kernel count_groups(context, desc);
+  vk::Buffer a = make("a"), c = make("c", vk::Tier::Host);
+  vk::Buffer args(context, "args", 16, vk::Tier::Channel);
+  vk::Graph graph(context, "indirect");
+  graph.dispatch("count", count_groups, {1}).read(0, a).write(1, args).push(kCount);
+  const vk::Groups all{vk::groups_for(kCount, 64)};
+  graph.dispatch_indirect("times two", kernel, args, 0, all)
+      .read(0, a)
+      .write(1, c)
+      .push(ScaleParams{2, kCount});
+  std::mt19937 rng(std::random_device{}());
+  for (const double positive_share : {1.0, 0.1, 0.0, 0.5, 0.77}) {
+    std::vector<float> in(kCount);
+    std::uniform_real_distribution<float> magnitude(0.01f, 1.0f);
+    std::bernoulli_distribution positive(positive_share);
+    std::uint32_t expected_positive = 0;
+    for (float& x : in) {
+      const bool p = positive(rng);
+      x = p ? magnitude(rng) : -magnitude(rng);
+      expected_positive += p ? 1 : 0;
+    }
+    const std::uint32_t groups = std::max(vk::groups_for(expected_positive, 64), 1u);
+    a.upload(std::span<const float>(in));
+    c.fill(0x7FC00000u);
+    args.fill(0xFFFFFFFFu);
+    graph.run();
+    const std::vector<float> out = c.download_as<float>(kCount);
+    for (std::uint32_t i = 0; i < kCount; ++i) {
+      if (i < 64 * groups) {
+        ASSERT_FLOAT_EQ(out[i], 2.0f * in[i]) << groups << " groups, element " << i;
+      } else {
+        ASSERT_TRUE(std::isnan(out[i])) << groups << " groups, element " << i;
+      }
+    }
+  }
+  const vk::Node& indirect = graph.nodes().back();
+  EXPECT_TRUE(indirect.indirect());
+  EXPECT_EQ(indirect.groups().x, all.x);
+  bool made_visible = false;
+  bool next_write_waits = false;
+  for (const vk::PlannedBarrier& b : inner(graph)) {
+    if (b.buffer != "args") {
+      continue;
+    }
+    made_visible |= b.before_node == 1 && b.hazard == vk::Hazard::ReadAfterWrite &&
+                    b.src_access == VK_ACCESS_SHADER_WRITE_BIT &&
+                    b.dst_stage == VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT &&
+                    b.dst_access == VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
+    next_write_waits |= b.before_node == 0 && b.hazard == vk::Hazard::WriteAfterRead &&
+                        b.across_replays && b.src_stage == VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT;
+  }
+  EXPECT_TRUE(made_visible);
+  EXPECT_TRUE(next_write_waits);
+  EXPECT_THROW(graph.set_groups(indirect, {1}), Error);
+}
+
+TEST_F(GraphTest, RejectsIndirectCountsOutsideTheirBuffer) {
+  vk::Buffer a = make("a"), c = make("c");
+  vk::Buffer args(context, "args", 16, vk::Tier::Channel);
+  vk::Graph graph(context, "indirect");
+  EXPECT_THROW(graph.dispatch_indirect("unaligned", kernel, args, 2, {1}), Error);
+  EXPECT_THROW(graph.dispatch_indirect("past the end", kernel, args, 8, {1}), Error);
+  EXPECT_THROW(graph.dispatch_indirect("beyond", kernel, args, 64, {1}), Error);
+  EXPECT_NO_THROW(graph.dispatch_indirect("last", kernel, args, 4, {1}).read(0, a).write(1, c));
 }
 
 TEST_F(GraphTest, TimesEveryNodeOnEveryRun) {

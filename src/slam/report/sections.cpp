@@ -54,7 +54,8 @@ void add_graph_section(util::HtmlReport& report, const vk::Graph& graph) {
     }
     const vk::Groups g = node.groups();
     rows.push_back({node.name(), node.kernel() ? node.kernel()->name() : "copy",
-                    std::to_string(g.x) + "x" + std::to_string(g.y) + "x" + std::to_string(g.z),
+                    (node.indirect() ? "at most " : "") + std::to_string(g.x) + "x" +
+                        std::to_string(g.y) + "x" + std::to_string(g.z),
                     bindings, format_ms(timings[i].median_ms), std::to_string(timings[i].runs)});
   }
   report.table({"node", "kernel", "workgroups", "bindings (tier)", "median ms", "runs"}, rows);
