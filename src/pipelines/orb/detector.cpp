@@ -23,6 +23,20 @@ std::uint32_t per_keypoint_groups(std::uint32_t capacity) {
   return std::min(vk::groups_for(capacity, kPerKeypointLocal), kMaxPerKeypointGroups);
 }
 
+struct CandidateGroupsPush {
+  std::uint32_t levels, stats_words_per_level;
+};
+
+vk::KernelDesc candidate_groups_desc() {
+  vk::KernelDesc desc;
+  desc.shader = "orb/candidate_groups";
+  desc.storage_buffers = 2;
+  desc.push_constant_bytes = sizeof(CandidateGroupsPush);
+  desc.workgroup_invocations = 64;
+  desc.spec.set(0, kPerKeypointLocal).set(1, kMaxPerKeypointGroups);
+  return desc;
+}
+
 float bits_to_float(std::uint32_t bits) {
   float f = 0;
   std::memcpy(&f, &bits, 4);
@@ -110,7 +124,10 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
       select_harris_(context, select_kth_desc(2)),
       harris_(context, harris_desc()),
       orient_(context, orient_desc(params)),
+      candidate_groups_(context, candidate_groups_desc()),
       stats_(context, "orb stats", params.nlevels * kStatsWordsPerLevel * 4, vk::Tier::Channel),
+      candidate_groups_args_(context, "orb candidate workgroups", params.nlevels * 3 * 4,
+                             vk::Tier::Channel),
       umax_(context, "orb patch row ends", (params.patch_size / 2 + 2) * 4, vk::Tier::Dram),
       graph_(context, "orb detect") {
   const std::vector<int> umax = patch_row_ends(params.patch_size);
@@ -130,16 +147,25 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
   pyramid_.add_nodes(graph_);
   for (int l = 0; l < levels(); ++l) {
     const LevelLayout& layout = layouts()[l];
-    const std::string suffix = " " + std::to_string(l);
-    const std::uint32_t base = static_cast<std::uint32_t>(l) * kStatsWordsPerLevel;
     const vk::Groups strips{vk::groups_for(layout.stride / 4, kFastLocal * kFastWords),
                             vk::groups_for(layout.size.height, kFastStrip), 1};
-    graph_.dispatch("orb/fast_detect" + suffix, fast_, strips)
+    graph_.dispatch("orb/fast_detect " + std::to_string(l), fast_, strips)
         .read(0, pyramid_.level(l))
         .write(1, candidates_[l])
         .read_write(2, stats_)
         .push(FastDetectPush{layout.size.width, layout.size.height, layout.border, layout.stride,
-                             capacity_[l], base});
+                             capacity_[l], static_cast<std::uint32_t>(l) * kStatsWordsPerLevel});
+  }
+  graph_.dispatch("orb/candidate_groups", candidate_groups_, {1})
+      .read(0, stats_)
+      .write(1, candidate_groups_args_)
+      .push(CandidateGroupsPush{static_cast<std::uint32_t>(levels()), kStatsWordsPerLevel});
+  for (int l = 0; l < levels(); ++l) {
+    const LevelLayout& layout = layouts()[l];
+    const std::string suffix = " " + std::to_string(l);
+    const std::uint32_t base = static_cast<std::uint32_t>(l) * kStatsWordsPerLevel;
+    const std::size_t args_offset = std::size_t(l) * 3 * 4;
+    const vk::Groups most{per_keypoint_groups(capacity_[l])};
     const auto n = static_cast<std::uint32_t>(per_level_[l]);
     graph_.dispatch("orb/select_fast" + suffix, select_fast_, {1})
         .read(0, candidates_[l])
@@ -147,7 +173,9 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
         .bram(kSelectPasses * kSelectBram)
         .push(SelectPush{capacity_[l], base, harris ? 2 * n : n});
     if (harris) {
-      graph_.dispatch("orb/harris" + suffix, harris_, {per_keypoint_groups(capacity_[l])})
+      graph_
+          .dispatch_indirect("orb/harris" + suffix, harris_, candidate_groups_args_, args_offset,
+                             most)
           .read(0, pyramid_.level(l))
           .read_write(1, candidates_[l])
           .read(2, stats_)
@@ -158,7 +186,9 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
           .bram(kSelectPasses * kSelectBram)
           .push(SelectPush{capacity_[l], base, n});
     }
-    graph_.dispatch("orb/orient" + suffix, orient_, {per_keypoint_groups(capacity_[l])})
+    graph_
+        .dispatch_indirect("orb/orient" + suffix, orient_, candidate_groups_args_, args_offset,
+                           most)
         .read(0, pyramid_.level(l))
         .read(1, candidates_[l])
         .read_write(2, stats_)
@@ -222,9 +252,21 @@ std::vector<GpuKeypoint> OrbDetector::kept(int level) const {
   return keypoints_.at(level).download_as<GpuKeypoint>(count);
 }
 
+std::vector<std::uint32_t> OrbDetector::candidate_groups() const {
+  const std::vector<std::uint32_t> args =
+      candidate_groups_args_.download_as<std::uint32_t>(std::size_t(levels()) * 3);
+  std::vector<std::uint32_t> x;
+  x.reserve(levels());
+  for (int l = 0; l < levels(); ++l) {
+    x.push_back(args[std::size_t(l) * 3]);
+  }
+  return x;
+}
+
 void OrbDetector::poison_outputs(std::uint32_t word) {
   pyramid_.poison_outputs(word);
   stats_.fill(word);
+  candidate_groups_args_.fill(word);
   for (auto& b : candidates_) {
     b.fill(word);
   }

@@ -1,11 +1,15 @@
 #pragma once
 // ORB's detection on the GPU, OpenCV 4.6's cv::ORB::detect kernel for kernel, one graph
-// recorded once and replayed per image:
+// recorded once and replayed per image, in this order (a line with l runs for every level before
+// the next line; the four lines after candidate_groups run level by level, the four for level 0
+// first):
 //
 //   clear                      -> stats (Channel): per level counters and thresholds
 //   pyramid_level l            input (Host) / level l-1 -> level l (Dram)      pyramid.hpp
 //   fast_detect l              level l -> candidates l (Channel), stats        FAST-9 + 3x3 NMS
 //                                         + runByImageBorder; line buffer in registers
+//   candidate_groups           stats -> the workgroups harris l and orient l dispatch (indirect):
+//                                         enough for each level's candidates
 //   select_kth l (FAST)        candidates l -> stats: retainBest's cut (2n for Harris, n for FAST)
 //   harris l (Harris only)     level l, candidates l -> Harris keys of the survivors
 //   select_kth l (Harris only) candidates l -> stats: retainBest(n) on the Harris responses
@@ -84,6 +88,7 @@ class OrbDetector {
   std::vector<GpuCandidate> candidates(int level) const;
   std::vector<std::uint32_t> stats() const;
   std::vector<GpuKeypoint> kept(int level) const;
+  std::vector<std::uint32_t> candidate_groups() const;  // harris's and orient's, per level
   void poison_outputs(std::uint32_t word);
 
  private:
@@ -96,7 +101,9 @@ class OrbDetector {
   vk::Kernel select_harris_;
   vk::Kernel harris_;
   vk::Kernel orient_;
+  vk::Kernel candidate_groups_;
   vk::Buffer stats_;
+  vk::Buffer candidate_groups_args_;  // a VkDispatchIndirectCommand per level
   vk::Buffer umax_;
   std::vector<vk::Buffer> candidates_;
   std::vector<vk::Buffer> keypoints_;

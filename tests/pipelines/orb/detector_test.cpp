@@ -25,7 +25,6 @@
 namespace vkslam {
 namespace {
 
-using orb::LevelSize;
 using orb::OrbParams;
 using orb::ScoreType;
 using test::photo_like;
@@ -73,6 +72,7 @@ struct Detected {
   std::vector<cv::KeyPoint> keypoints;
   std::vector<std::vector<orb::GpuCandidate>> candidates;
   std::vector<std::uint32_t> stats;
+  std::vector<std::uint32_t> candidate_groups;  // the workgroups harris and orient ran, per level
 };
 
 Detected run_detector(const OrbParams& params, const cv::Mat& image) {
@@ -86,6 +86,7 @@ Detected run_detector(const OrbParams& params, const cv::Mat& image) {
     d.candidates.push_back(detector.candidates(l));
   }
   d.stats = detector.stats();
+  d.candidate_groups = detector.candidate_groups();
   d.gpu_ms = detector.graph().last_run_ms();
   return d;
 }
@@ -129,11 +130,16 @@ TEST(OrbDetector, FastCandidatesMatchTheCpuReference) {
       std::sort(want.begin(), want.end(), order);
       EXPECT_EQ(d.stats[l * orb::kStatsWordsPerLevel], want.size()) << "level " << l;
       EXPECT_TRUE(got == want) << "level " << l << ": " << got.size() << " vs " << want.size();
+      // harris and orient dispatch 64 invocations a workgroup, for the candidates there are, in
+      // 1 to 64 workgroups (beyond, they stride).
+      const auto groups = std::clamp<std::size_t>((want.size() + 63) / 64, 1, 64);
+      EXPECT_EQ(d.candidate_groups.at(l), groups) << "level " << l << ", " << want.size();
       if (params.score != ScoreType::Harris) {
         continue;
       }
       // select_fast's cut (retainBest(2n) on FAST scores) and harris on its survivors.
       std::vector<float> scores;
+      scores.reserve(want.size());
       for (const auto& c : want) {
         scores.push_back(static_cast<float>(c.score));
       }
