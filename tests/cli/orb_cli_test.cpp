@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "support/cli.hpp"
+#include "support/random.hpp"
 
 namespace vkslam::test {
 namespace {
@@ -93,7 +94,7 @@ struct Fixture {
   fs::path image = dir / "scene.png";
   cv::Mat gray;
   Fixture() {
-    std::mt19937 rng(std::random_device{}());
+    std::mt19937 rng(vkslam::test::fresh_seed());
     const cv::Mat colour = scene(rng, 400, 300);
     cv::imwrite(image.string(), colour);
     cv::cvtColor(colour, gray, cv::COLOR_BGR2GRAY);  // as cv::ORB makes a colour image grey

@@ -1,4 +1,5 @@
 #include "util/se3.hpp"
+#include "support/random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,7 +26,7 @@ Eigen::Matrix4d twist_matrix(const Twist& x) {
 }
 
 TEST(Se3, SkewIsTheCrossProduct) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, 2.0);
@@ -60,7 +61,7 @@ TEST(Se3, ExpMatchesTheClosedFormAndTheMatrixExponential) {
   // Against Eigen's matrix exponential (Pade) of the twist matrix, across the switch from the
   // Taylor series to the closed forms at |w| = 1e-3 and up to |w| near pi. Both are accurate to
   // a few ulp of the entries (at most about 3).
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   for (double angle : {0.0, 1e-9, 1e-5, 0.999e-3, 1.001e-3, 0.05, 1.0, 3.0}) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -54,7 +55,7 @@ class GraphTest : public ::testing::Test {
 };
 
 std::vector<float> random_floats(std::uint32_t n) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<float> d(-1, 1);
   std::vector<float> v(n);
   for (auto& x : v) {
@@ -198,7 +199,7 @@ TEST_F(GraphTest, CopyIntoDramThenDispatchOrdersTransferBeforeShader) {
 
 // Two sources copied side by side into one buffer: each lands at its offset, nothing else moves.
 TEST_F(GraphTest, CopiesAtAnOffsetPackTwoBuffers) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const std::size_t half = 256;
   std::vector<std::uint32_t> a(half / 4), b(half / 4);
   for (auto* v : {&a, &b}) {
@@ -320,7 +321,7 @@ TEST_F(GraphTest, IndirectDispatchRunsTheWorkgroupsTheDeviceCounted) {
       .read(0, a)
       .write(1, c)
       .push(ScaleParams{2, kCount});
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (const double positive_share : {1.0, 0.1, 0.0, 0.5, 0.77}) {
     std::vector<float> in(kCount);
     std::uniform_real_distribution<float> magnitude(0.01f, 1.0f);

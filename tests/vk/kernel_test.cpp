@@ -4,6 +4,7 @@
 #include <limits>
 #include <random>
 
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -31,7 +32,7 @@ vk::KernelDesc saxpy_desc(std::uint32_t local_size, float bias) {
 // workgroup sizes and biases given as specialization constants.
 TEST(Kernel, SaxpyMatchesTheCpuReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<float> uniform(-10.0f, 10.0f);
   for (std::uint32_t local_size : {8u, 64u, 256u}) {
     const std::uint32_t n = 1000 + rng() % 5000;
@@ -76,7 +77,7 @@ TEST(Kernel, SharedMemoryTileIsCheckedAndUsed) {
   vk::Kernel kernel(context, desc);
 
   const std::uint32_t tiles = 37;
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::vector<std::uint32_t> in(tiles * tile);
   for (auto& v : in) {
     v = rng();

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "cnn_check.hpp"
+#include "support/random.hpp"
 #include "util/error.hpp"
 
 namespace vkslam::cnn {
@@ -18,7 +19,7 @@ using test::random_constant;
 using test::random_values;
 
 std::mt19937 fresh_rng() {
-  return std::mt19937(std::random_device{}());
+  return std::mt19937(vkslam::test::fresh_seed());
 }
 
 Activation random_activation(std::mt19937& rng) {

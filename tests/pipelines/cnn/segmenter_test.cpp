@@ -8,6 +8,7 @@
 
 #include "cnn_check.hpp"
 #include "pipelines/cnn/segmenter.hpp"
+#include "support/random.hpp"
 #include "util/error.hpp"
 
 namespace vkslam::cnn {
@@ -31,7 +32,7 @@ Network pointwise(std::mt19937& rng, int h, int w, int classes, Activation activ
 }
 
 TEST(CnnSegmenter, PreprocessingFollowsChannelOrderMeanAndScale) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   SegmenterOptions options;
   options.preprocessing.mean = {123.7f, 116.3f, 103.5f};
   options.preprocessing.scale = {0.017f, 0.018f, 0.0175f};
@@ -52,7 +53,7 @@ TEST(CnnSegmenter, PreprocessingFollowsChannelOrderMeanAndScale) {
 }
 
 TEST(CnnSegmenter, ClassesAndPersonProbabilityFollowTheReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const int h = 7, w = 9, classes = 4;
   SegmenterOptions options;
   options.person_class = 2;
@@ -89,7 +90,7 @@ TEST(CnnSegmenter, ClassesAndPersonProbabilityFollowTheReference) {
 }
 
 TEST(CnnSegmenter, OneChannelProbabilityOutput) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   SegmenterOptions options;
   options.output = OutputKind::Probability;
   Network net = pointwise(rng, 6, 8, 1, Activation::Sigmoid);

@@ -9,6 +9,7 @@
 
 #include "cnn_check.hpp"
 #include "pipelines/cnn/segnet.hpp"
+#include "support/random.hpp"
 #include "util/error.hpp"
 
 namespace vkslam::cnn {
@@ -22,7 +23,7 @@ SegNetOptions small_segnet() {
   options.width = 44;   // 44 -> 22 -> 11 -> 5 -> 2 -> 1
   options.classes = 5;
   options.channel_divisor = 16;
-  options.seed = std::random_device{}();
+  options.seed = vkslam::test::fresh_seed();
   return options;
 }
 
@@ -105,7 +106,7 @@ TEST(CnnSegNet, BadModeSequencesAreErrors) {
 // Each fused mode on its own, on odd sizes and channel counts that leave partial tiles, pooling
 // windows of 2 and 3 and uncovered rows: fused against layer by layer, bit for bit.
 TEST(CnnSegNet, EachFusedModeMatchesLayerByLayer) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 4; ++trial) {
     const int k = 2 + trial % 2, c_in = 3 + trial, c_out = 5 + 3 * trial;
     const int h = 11 + trial, w = 13 + 2 * trial;

@@ -11,6 +11,7 @@
 
 #include "pipelines/dynfilter/dynamic_filter.hpp"
 #include "pipelines/dynfilter/dynamic_filter_reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/buffer.hpp"
@@ -195,7 +196,7 @@ TEST(DynamicFilter, AZeroSideIsTheSeedsWindowScaledToTheDepthWidth) {
   EXPECT_EQ(r.kernel_w, 13);
   EXPECT_EQ(r.kernel_h, 5);
 
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   const MapSize size{160, 120};

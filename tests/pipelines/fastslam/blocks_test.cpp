@@ -14,6 +14,7 @@
 
 #include "pipelines/fastslam/blocks.hpp"
 #include "pipelines/fastslam/reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 
 namespace vkslam {
@@ -126,7 +127,7 @@ void expect_poses_near(const std::vector<Pose>& gpu, const std::vector<Pose>& cp
 }
 
 TEST(FastSlamBlocks, PredictMatchesReferenceWithBothNoiseSources) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (NoiseMode mode : {NoiseMode::Counter, NoiseMode::Table}) {
     Scenario s = random_scenario(rng, 200, 4, mode);
     FastSlamBlocks blocks(test::context(), 200, 4, 8);
@@ -151,7 +152,7 @@ TEST(FastSlamBlocks, PredictMatchesReferenceWithBothNoiseSources) {
 
 TEST(FastSlamBlocks, PredictNoiseIsGaussianWithTheSeedsScale) {
   // The seed's eq. 1-2 noise: 4 N(0, 1) epsilon_g ticks a wheel; its spread over particles shows.
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   Scenario s = random_scenario(rng, 4096, 1, NoiseMode::Counter);
   for (Pose& q : s.state.poses) {
     q = Pose{};
@@ -174,7 +175,7 @@ TEST(FastSlamBlocks, PredictNoiseIsGaussianWithTheSeedsScale) {
 }
 
 TEST(FastSlamBlocks, ProposalUpdateInitializeMatchReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const std::uint32_t n = 200, capacity = 12;
   Scenario s = random_scenario(rng, n, capacity, NoiseMode::Counter);
   ASSERT_GT(s.params.observation_count, 2u);
@@ -235,7 +236,7 @@ TEST(FastSlamBlocks, ProposalUpdateInitializeMatchReference) {
 }
 
 TEST(FastSlamBlocks, WeightSumsAndNeffAgreeWithDoubleAtEveryTableSize) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::normal_distribution<double> g(0.0, 1.0);
   for (std::uint32_t n : {16u, 256u, 1024u, 4096u, 16384u, 65536u}) {
     std::vector<Pose> poses(n);
@@ -260,7 +261,7 @@ TEST(FastSlamBlocks, WeightSumsAndNeffAgreeWithDoubleAtEveryTableSize) {
 }
 
 TEST(FastSlamBlocks, ResampleAncestorsEqualCpuSystematicResampling) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   for (std::uint32_t n : {16u, 300u, 4096u}) {

@@ -23,6 +23,7 @@
 #include "pipelines/kfusion/ply.hpp"
 #include "pipelines/kfusion/volume_reference.hpp"
 #include "support/cli.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
@@ -37,7 +38,7 @@ using kfusion::VolumeDesc;
 constexpr std::uint32_t kPoison = 0xDEADBEEFu;
 
 std::mt19937 make_rng() {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   std::printf("seed %u\n", seed);
   return std::mt19937(seed);
 }

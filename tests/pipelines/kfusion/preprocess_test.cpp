@@ -10,6 +10,7 @@
 
 #include "pipelines/kfusion/preprocess.hpp"
 #include "pipelines/kfusion/preprocess_reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -152,7 +153,7 @@ TEST(KfusionPreprocess, GaussianTableIsSlamBenchsGenerateGaussian) {
 
 TEST(KfusionPreprocess, Mm2MetersMatchesTheReferenceAtRatios1And2) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (std::uint32_t ratio : {1u, 2u, 4u}) {
     for (double metres_per_unit : {0.001, 1.0 / 5000}) {
       // Odd compute sizes, so an input row can start in the middle of a packed word.
@@ -220,7 +221,7 @@ TEST(KfusionPreprocess, ComputeSizeRejectsRatiosThatDoNotDivideTheInput) {
 
 TEST(KfusionPreprocess, BilateralFilterMatchesTheReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 4; ++trial) {
     // An odd height too: the shader filters two rows an invocation.
     const ImageSize size = trial == 0   ? ImageSize{80, 60}
@@ -267,7 +268,7 @@ TEST(KfusionPreprocess, BilateralFilterMatchesTheReference) {
 // counted, would weigh exp(-d^2 / (2 e_delta^2)) >= 0.01 and pull the average down by > 1e-4 d.
 TEST(KfusionPreprocess, BilateralFilterSkipsZeroNeighbours) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const ImageSize size{80, 60};
   const float level = 0.05f + (rng() % 1000) / 4000.0f;
   std::vector<float> depth(size.pixels(), level);
@@ -296,7 +297,7 @@ TEST(KfusionPreprocess, BilateralFilterSkipsZeroNeighbours) {
 
 TEST(KfusionPreprocess, HalfSampleMatchesTheReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const double e_d = kfusion::kHalfSampleRangeFactor * kfusion::kBilateralRangeSigmaM;
   const float e_d_f = kfusion::kHalfSampleRangeFactor * kfusion::kBilateralRangeSigmaM;
   std::size_t ambiguous = 0, compared = 0, averaged = 0;
@@ -341,7 +342,7 @@ TEST(KfusionPreprocess, HalfSampleMatchesTheReference) {
 
 TEST(KfusionPreprocess, Depth2VertexMatchesTheReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 3; ++trial) {
     const ImageSize size = trial == 0 ? ImageSize{80, 60} : random_size(rng);
     const CameraK k = random_camera(rng, size);
@@ -399,7 +400,7 @@ double normal_tolerance(const std::vector<glm::vec4>& v, ImageSize size, std::ui
 
 TEST(KfusionPreprocess, Vertex2NormalMatchesTheReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::size_t valid = 0, invalid = 0;
   for (int trial = 0; trial < 3; ++trial) {
     const ImageSize size = trial == 0 ? ImageSize{80, 60} : random_size(rng);
@@ -446,7 +447,7 @@ TEST(KfusionPreprocess, Vertex2NormalMatchesTheReference) {
 // the camera) wherever no neighbour is a hole, and be invalid exactly where one is.
 TEST(KfusionPreprocess, PlaneGivesItsDistanceAndNormal) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int trial = 0; trial < 3; ++trial) {
     const ImageSize size = trial == 0 ? ImageSize{160, 120} : random_size(rng);
@@ -544,7 +545,7 @@ TEST(KfusionPreprocess, PyramidSizesHalveAndRoundDown) {
 // against its reference on the input the GPU gave that node, every buffer fully written.
 TEST(KfusionPreprocess, StageMatchesTheReferencesAtOddSizesAndRatios1And2) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   struct Case {
     ImageSize input;
     std::uint32_t ratio;

@@ -10,6 +10,7 @@
 
 #include "pipelines/kfusion/tracking.hpp"
 #include "pipelines/kfusion/tracking_reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 
@@ -177,7 +178,7 @@ vk::Buffer upload_map(vk::Context& context, const char* name, const std::vector<
 // pyramid level 1, every result code drawn.
 TEST(KfusionTracking, TrackMatchesTheCpuReference) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const kfusion::TrackingConfig config;
   struct Case {
     std::uint32_t ref_w, ref_h, in_w, in_h;
@@ -275,7 +276,7 @@ std::vector<TrackData> random_track_data(std::mt19937& rng, std::size_t n) {
 // reduce + reduce_final against a double-precision sum: counts exact, sums to float rounding.
 TEST(KfusionTracking, ReduceMatchesADoubleSum) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (std::uint32_t n : {1u, 1000u, 1024u, 19200u + 37u, 76800u}) {
     SCOPED_TRACE(std::to_string(n) + " rows");
     const std::vector<TrackData> rows = random_track_data(rng, n);
@@ -354,7 +355,7 @@ Reduction reduction_of(const std::vector<Twist>& jacobians, const Twist& x) {
 }
 
 TEST(KfusionTracking, UpdatePoseSolvesTheNormalEquationsAndAppliesExpOnTheLeft) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Twist> jacobians(200);
   for (Twist& j : jacobians) {
@@ -404,7 +405,7 @@ TEST(KfusionTracking, CheckPoseRejectsFewInliersOrALargeResidual) {
   const kfusion::TrackingConfig config;
   const std::uint32_t w = 320, h = 240;
   const double pixels = w * h;
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const Eigen::Matrix4d old_pose = random_pose(rng, 1.0, 1.0);
   const Eigen::Matrix4d new_pose = random_pose(rng, 1.0, 1.0);
   auto sums = [&](double inlier_ratio, double rms_m) {
@@ -552,7 +553,7 @@ Pyramid upload_pyramid(vk::Context& context, const IcpScene& s, double valid_fra
 // degrees from the reference maps' pose, and check_pose accepts it.
 TEST(KfusionTracking, IcpRecoversAPerturbedPoseOnABoxCorner) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 2; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     const IcpScene s = corner_scene(rng, 1.0);
@@ -592,7 +593,7 @@ TEST(KfusionTracking, IcpRecoversAPerturbedPoseOnABoxCorner) {
 // may start with every point beyond the distance threshold.
 TEST(KfusionTracking, IcpRejectsAFrameWithTooFewInliers) {
   vk::Context& context = test::context();
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const IcpScene s = corner_scene(rng, 0.3);
   const Maps ref = render_corner(s.raycast_pose, s.k, s.width, s.height, true);
   vk::Buffer ref_vertex = upload_map(context, "reference vertex", ref.vertex);

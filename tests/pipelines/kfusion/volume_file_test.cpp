@@ -5,6 +5,7 @@
 
 #include "pipelines/kfusion/volume_file.hpp"
 #include "support/cli.hpp"
+#include "support/random.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
 
@@ -12,7 +13,7 @@ namespace vkslam {
 namespace {
 
 kfusion::VolumeFile random_volume(std::uint32_t resolution) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   kfusion::VolumeFile v;
   v.volume = {resolution, 2.4f};
   v.mu_m = 0.05f;

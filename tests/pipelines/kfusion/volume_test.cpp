@@ -17,6 +17,7 @@
 
 #include "pipelines/kfusion/volume.hpp"
 #include "pipelines/kfusion/volume_reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/buffer.hpp"
@@ -36,7 +37,7 @@ constexpr std::uint32_t kPoison = 0xDEADBEEFu;
 constexpr std::uint32_t kNanPoison = 0x7FC00000u;  // a quiet NaN
 
 std::mt19937 make_rng() {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   std::printf("seed %u\n", seed);
   return std::mt19937(seed);
 }

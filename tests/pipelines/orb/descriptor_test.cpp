@@ -16,6 +16,7 @@
 #include "pipelines/orb/descriptor.hpp"
 #include "pipelines/orb/descriptor_reference.hpp"
 #include "pipelines/synth/renderer.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -122,7 +123,7 @@ std::vector<cv::Mat> gpu_blur(const PackedPyramid& layout, const std::vector<cv:
 }
 
 TEST(OrbBlur, KernelMatchesReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (BlurArithmetic arithmetic : {BlurArithmetic::FixedPoint, BlurArithmetic::Float}) {
     const PackedPyramid layout = random_layout(rng, 4);
     const std::vector<cv::Mat> levels = random_bordered_levels(rng, layout);
@@ -137,7 +138,7 @@ TEST(OrbBlur, KernelMatchesReference) {
 }
 
 TEST(OrbBlur, FixedPointIsBitIdenticalToGaussianBlur) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (const cv::Size size : {cv::Size(37, 29), cv::Size(640, 480), cv::Size(123, 4)}) {
     const cv::Mat image = random_image(rng, size.width, size.height);
     cv::Mat expected;
@@ -162,7 +163,7 @@ TEST(OrbBlur, FixedPointIsBitIdenticalToGaussianBlur) {
 // ORB blurs each level's ROI of its pyramid image in place; GaussianBlur then reads the ROI's
 // neighbours (the level's border) and takes the float path.
 TEST(OrbBlur, FloatIsBitIdenticalToOrbsRoiBlur) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::size_t pixels = 0, different = 0;
   for (const cv::Size size : {cv::Size(640, 480), cv::Size(223, 187), cv::Size(61, 40)}) {
     const int border = 19;
@@ -192,7 +193,7 @@ TEST(OrbBlur, FloatIsBitIdenticalToOrbsRoiBlur) {
 // ---- rbrief -------------------------------------------------------------------------------------
 
 TEST(OrbDescriptor, RbriefMatchesReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 3; ++trial) {
     const PackedPyramid layout = random_layout(rng, 1 + trial * 3);
     const std::vector<cv::Mat> levels = random_bordered_levels(rng, layout);
@@ -371,7 +372,7 @@ void expect_agreement(const char* image_name, const cv::Mat& gray) {
 
 TEST(OrbDescriptor, MatchesOpenCVOnTheSyntheticWorld) {
   synth::WorldConfig world;  // 640x480, ICL-NUIM's camera
-  world.seed = std::random_device{}() % 1000;
+  world.seed = vkslam::test::fresh_seed() % 1000;
   world.people = 2;
   world.noise = false;
   synth::SyntheticRenderer renderer(test::context(), world);
@@ -423,7 +424,7 @@ cv::Mat procedural_photo(std::mt19937& rng, cv::Size size) {
 }
 
 TEST(OrbDescriptor, MatchesOpenCVOnAProceduralPhoto) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   cv::setRNGSeed(static_cast<int>(rng()));
   expect_agreement("procedural photo", procedural_photo(rng, cv::Size(640, 480)));
 }

@@ -18,6 +18,7 @@
 #include "pipelines/orb/detector.hpp"
 #include "pipelines/orb/detector_reference.hpp"
 #include "pipelines/orb/pyramid_reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -39,7 +40,7 @@ double angle_difference(double a, double b) {
 
 // The references against OpenCV's functions they restate.
 TEST(OrbDetector, FastReferenceIsOpenCvsFast) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 6; ++trial) {
     const cv::Mat image = photo_like(rng, 160 + rng() % 200, 120 + rng() % 150);
     const int threshold = 5 + static_cast<int>(rng() % 40);
@@ -58,7 +59,7 @@ TEST(OrbDetector, FastReferenceIsOpenCvsFast) {
 }
 
 TEST(OrbDetector, FastAtan2ReferenceIsOpenCvs) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_int_distribution<int> moment(-400000, 400000);
   for (int i = 0; i < 200000; ++i) {
     const float y = static_cast<float>(i % 7 == 0 ? 0 : moment(rng));
@@ -105,7 +106,7 @@ OrbParams random_params(std::mt19937& rng) {
 
 // fast_detect: the candidate set of every level (position and score) is the reference's.
 TEST(OrbDetector, FastCandidatesMatchTheCpuReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 3; ++trial) {
     const OrbParams params = random_params(rng);
     const cv::Mat image = photo_like(rng, 200 + rng() % 250, 160 + rng() % 160);
@@ -165,7 +166,7 @@ TEST(OrbDetector, FastCandidatesMatchTheCpuReference) {
 // the same keypoints in the same order with bit-equal responses; angles to 1e-3 degree (the GPU
 // division may differ from IEEE's by ulps).
 TEST(OrbDetector, KeypointsMatchTheCpuReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 4; ++trial) {
     OrbParams params = random_params(rng);
     params.score = trial % 2 ? ScoreType::Fast : ScoreType::Harris;
@@ -197,7 +198,7 @@ TEST(OrbDetector, KeypointsMatchTheCpuReference) {
 
 // One detector, one recorded graph, several images: each run starts from cleared counters.
 TEST(OrbDetector, ReplaysOnNewImages) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   OrbParams params;
   params.nfeatures = 700;
   orb::OrbDetector detector(test::context(), params, {400, 300});
@@ -272,7 +273,7 @@ TEST(OrbDetector, MatchesOpenCvOnARenderedFrame) {
 }
 
 TEST(OrbDetector, MatchesOpenCvOnAPhotoLikeImage) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   expect_opencv_agreement(OrbParams{}, photo_like(rng, 640, 480), "photo-like, defaults");
   OrbParams fast;
   fast.score = ScoreType::Fast;
@@ -288,7 +289,7 @@ TEST(OrbDetector, MatchesOpenCvOnAPhotoLikeImage) {
 // With the default Harris score and enough corners, OpenCV keeps exactly features_per_level a
 // level (no float ties): the per-octave counts of cv::ORB's output check the geometric series.
 TEST(OrbDetector, FeaturesPerLevelAreOpenCvs) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const cv::Mat image = photo_like(rng, 640, 480);
   auto orb = cv::ORB::create();
   std::vector<cv::KeyPoint> theirs;
@@ -340,7 +341,7 @@ TEST(OrbDetector, MatchesOpenCvWithTheSeedSettings) {
   seed.nfeatures = 3989;
   seed.edge_threshold = 15;
   seed.score = ScoreType::Fast;
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   expect_opencv_agreement(seed, rendered_frame(9, 30), "seed settings, rendered frame");
   expect_opencv_agreement(seed, photo_like(rng, 640, 480), "seed settings, photo-like");
   seed.score = ScoreType::Harris;

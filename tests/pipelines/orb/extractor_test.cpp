@@ -3,6 +3,7 @@
 // detectAndCompute's keypoints (x, y, octave), angles and descriptors, and compute() on OpenCV's
 // own keypoints. OpenCV is the reference here; nothing is compared with vkslam's output.
 #include "pipelines/orb/extractor.hpp"
+#include "support/random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -116,12 +117,12 @@ void expect_drop_in(const OrbParams& params, const cv::Mat& gray, const char* wh
 }
 
 TEST(OrbExtractor, IsADropInForOpenCvOnARenderedFrame) {
-  expect_drop_in(OrbParams{}, test::rendered_frame(std::random_device{}() % 1000, 10),
+  expect_drop_in(OrbParams{}, test::rendered_frame(vkslam::test::fresh_seed() % 1000, 10),
                  "rendered frame, defaults");
 }
 
 TEST(OrbExtractor, IsADropInForOpenCvWithTheSeedSettings) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   expect_drop_in(seed_params(), test::rendered_frame(rng() % 1000, 25), "rendered, seed settings");
   OrbParams fast = seed_params();
   fast.score = orb::ScoreType::Fast;
@@ -142,7 +143,7 @@ TEST(OrbExtractor, IsADropInForOpenCvOnNaturalPhotographs) {
 }
 
 TEST(OrbExtractor, ComputeDropsKeypointsOpenCvDrops) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const cv::Mat gray = test::photo_like(rng, 320, 240);
   orb::OrbExtractor extractor(test::context(), OrbParams{}, {320, 240});
   std::vector<cv::KeyPoint> keys = {cv::KeyPoint(5.0f, 100.0f, 31.0f, 10.0f, 0, 0),

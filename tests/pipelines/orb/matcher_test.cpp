@@ -11,6 +11,7 @@
 #include "pipelines/orb/brief_pattern.hpp"
 #include "pipelines/orb/matcher.hpp"
 #include "pipelines/orb/matcher_reference.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -56,7 +57,7 @@ bool same_record(const MatchRecord& a, const MatchRecord& b) {
 }
 
 TEST(OrbMatcher, KernelsMatchReferences) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   vk::Context& context = test::context();
   for (const auto& [nq, nt] :
        {std::pair{1, 1}, std::pair{77, 1}, std::pair{130, 257}, std::pair{600, 64}}) {
@@ -140,7 +141,7 @@ void expect_same_knn(const std::vector<std::vector<cv::DMatch>>& gpu,
 }
 
 TEST(OrbMatcher, MatchesBFMatcher) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   orb::OrbMatcher matcher(test::context(), 256);  // grows below
   for (const auto& [nq, nt] :
        {std::pair{500, 700}, std::pair{3989, 3500}, std::pair{1, 2}, std::pair{40, 1}}) {
@@ -191,7 +192,7 @@ TEST(OrbMatcher, MatchesBFMatcher) {
 
 // The barriers the cross-check graph must hold: the filter after both k-NN nodes.
 TEST(OrbMatcher, GraphOrdersTheFilterAfterTheKnn) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   orb::OrbMatcher matcher(test::context(), 64);
   const cv::Mat d = random_descriptors(rng, 10);
   matcher.match(d, d, 1.0f, true);

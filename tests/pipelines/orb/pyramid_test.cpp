@@ -11,6 +11,7 @@
 #include "pipelines/orb/pyramid_reference.hpp"
 #include "pipelines/orb/types.hpp"
 #include "pipelines/synth/renderer.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "vk/graph.hpp"
@@ -69,7 +70,7 @@ TEST(OrbPyramid, GeometryFollowsOpenCv) {
 
 // The fixed-point reference against cv::resize on random sizes, down and up.
 TEST(OrbPyramid, ReferenceResizeIsOpenCvsBitForBit) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 40; ++trial) {
     const int w = 2 + static_cast<int>(rng() % 300), h = 2 + static_cast<int>(rng() % 200);
     const cv::Mat src = random_image(rng, w, h);
@@ -100,7 +101,7 @@ OrbParams random_params(std::mt19937& rng) {
 
 // Every byte of every level buffer (interior, border and row padding) against the reference.
 TEST(OrbPyramid, LevelsMatchTheCpuReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 4; ++trial) {
     const OrbParams params = random_params(rng);
     const LevelSize size{static_cast<std::uint32_t>(150 + rng() % 200),

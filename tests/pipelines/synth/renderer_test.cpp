@@ -9,6 +9,7 @@
 
 #include "pipelines/synth/reference.hpp"
 #include "pipelines/synth/renderer.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 
@@ -52,7 +53,7 @@ glm::dmat4 random_pose(std::mt19937& rng, const synth::Scene& scene) {
 // The render kernel against the double-precision reference on random scenes, poses and people.
 // GPU and CPU may disagree only on pixels whose ray grazes an edge (single vs double precision).
 TEST(SynthRenderer, RenderSceneMatchesTheCpuReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (int trial = 0; trial < 4; ++trial) {
     WorldConfig config = small_world(rng() % 1000, 3, false);
     config.clothes = trial % 2 == 0 ? synth::Clothes::Striped : synth::Clothes::Patterned;
@@ -99,7 +100,7 @@ TEST(SynthRenderer, RenderSceneMatchesTheCpuReference) {
 }
 
 TEST(SynthRenderer, KinectNoiseMatchesTheCpuReference) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   for (bool noise : {false, true}) {
     const WorldConfig config = small_world(rng() % 1000, 2, noise);
     SyntheticRenderer renderer(test::context(), config);
@@ -129,7 +130,7 @@ TEST(SynthRenderer, KinectNoiseMatchesTheCpuReference) {
 
 // The masks cover exactly the pixels where a person is nearer than the room.
 TEST(SynthRenderer, MaskCoversExactlyThePixelsWhereAPersonIsNearer) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   WorldConfig config = small_world(rng() % 1000, 2, false);
   SyntheticRenderer renderer(test::context(), config);
   // People walk in and out of view: check frames until two had someone in them (any seed's
@@ -162,7 +163,7 @@ TEST(SynthRenderer, MaskCoversExactlyThePixelsWhereAPersonIsNearer) {
 // What the clothes are for: patterned people give a corner detector more corners than striped
 // ones on the same pixels (2.0-2.8 times as many FAST corners over 11 seeds when this was written).
 TEST(SynthRenderer, PatternedClothesHoldMoreCornersThanStripedOnes) {
-  const unsigned seed = std::random_device{}() % 1000;
+  const unsigned seed = vkslam::test::fresh_seed() % 1000;
   SCOPED_TRACE("seed " + std::to_string(seed));
   WorldConfig config = small_world(seed, 2, false);
   config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};

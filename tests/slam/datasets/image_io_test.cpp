@@ -9,6 +9,7 @@
 
 #include "slam/datasets/image_io.hpp"
 #include "support/cli.hpp"
+#include "support/random.hpp"
 #include "util/files.hpp"
 
 namespace vkslam {
@@ -56,7 +57,7 @@ std::vector<std::uint8_t> with_a_wrong_profile(const std::vector<std::uint8_t>& 
 }
 
 TEST(ReadImage, DropsAColourProfileThatLibpngWouldWarnAbout) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   cv::RNG rng(seed);
   cv::Mat image(17, 23, CV_8UC3);

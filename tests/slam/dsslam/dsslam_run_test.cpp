@@ -17,6 +17,7 @@
 #include "slam/dsslam/dsslam_run.hpp"
 #include "slam/synthetic/synthetic_sequence.hpp"
 #include "support/cli.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 
@@ -166,7 +167,7 @@ TEST(DsslamRun, ALongerMovingBaselineCatchesSeatedPeopleThatAOneFrameCheckMisses
 }
 
 TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> x(-0.4f, 63.4f), y(-0.4f, 47.4f);
@@ -200,7 +201,7 @@ TEST(DsslamRun, InliersOnMaskCountsTheInlierMatchesWhoseFrameKeypointIsOnTheMask
 }
 
 TEST(DsslamRun, KeypointsOnMaskCountsThoseInsideTheShapesDrawn) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> x(-0.4f, 63.4f), y(-0.4f, 47.4f);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "slam/dsslam/dsslam_tables.hpp"
+#include "support/random.hpp"
 
 namespace vkslam {
 namespace {
@@ -23,7 +24,7 @@ int rows_of(const cv::Mat& chart, int x, const cv::Vec3b& color) {
 }
 
 TEST(DsslamTables, BarHeightsFollowTheLogOfTheirValuesOnTheDataDecades) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<double> exponent(-2.6, -1.4);  // 2.5 mm to 4 cm
   const double a = std::pow(10.0, exponent(rng)), b = std::pow(10.0, exponent(rng));
   SCOPED_TRACE("values " + std::to_string(a) + ", " + std::to_string(b));
@@ -72,7 +73,7 @@ std::string one_decimal(double v) {
 }
 
 TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> metres(0.001, 0.5), share(0.0, 1.0);
@@ -148,7 +149,7 @@ TEST(DsslamTables, OverSeveralWorldsEachStatisticIsTheMedianAndEachWorldIsListed
 // "empty" (each world without its people) gives the ratio of how far the people drag the
 // unfiltered run, and keeps its own colour in the chart whichever methods ran.
 TEST(DsslamTables, TheEmptyWorldsRatioAndColour) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> metres(0.002, 0.4);
@@ -180,7 +181,7 @@ TEST(DsslamTables, TheEmptyWorldsRatioAndColour) {
 
 // Where the people sit, the target is not 10x but to make things at most 10% worse.
 TEST(DsslamTables, SittingWorldsMeetTheirTargetWhenFilteringCostsAtMostTenPercent) {
-  const unsigned seed = std::random_device{}();
+  const unsigned seed = vkslam::test::fresh_seed();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> metres(0.001, 0.5), cost(0.8, 1.4);

@@ -21,6 +21,7 @@
 #include "slam/features/opencv_frontend.hpp"
 #include "slam/synthetic/synthetic_sequence.hpp"
 #include "support/cli.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 
@@ -319,7 +320,7 @@ TEST(FeatureOdometry, KeypointsWithoutDepthAreDropped) {
 }
 
 TEST(FeatureOdometry, DepthSlopeIsTheDepthGradientAtTheKeypoint) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<double> slope(-0.02, 0.02);
   const double gx = slope(rng), gy = slope(rng);
   SCOPED_TRACE("gradient " + std::to_string(gx) + ", " + std::to_string(gy));

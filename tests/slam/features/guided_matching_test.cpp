@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "slam/features/guided_matching.hpp"
+#include "support/random.hpp"
 
 namespace vkslam::slam {
 namespace {
@@ -77,7 +78,7 @@ Scene make_scene(std::mt19937& rng) {
 }
 
 TEST(GuidedMatching, FindsTheTrueKeypointWhereALookAlikeIsOnePeriodAway) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const Scene s = make_scene(rng);
   GuidedMatchOptions options;
   options.radius_px = 15;
@@ -104,7 +105,7 @@ TEST(GuidedMatching, FindsTheTrueKeypointWhereALookAlikeIsOnePeriodAway) {
 }
 
 TEST(GuidedMatching, APredictionOffByMoreThanTheRadiusFindsNothingOfItsOwn) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   const Scene s = make_scene(rng);
   GuidedMatchOptions options;
   options.radius_px = 10;

@@ -12,6 +12,7 @@
 
 #include "slam/features/pose_refinement.hpp"
 #include "slam/features/rigid_motion.hpp"
+#include "support/random.hpp"
 #include "util/error.hpp"
 
 namespace vkslam {
@@ -22,8 +23,9 @@ using slam::refine_pose_by_reprojection;
 
 const slam::Intrinsics kCamera{481.2, 480.0, 319.5, 239.5, 640, 480};
 
-std::uint64_t fresh_seed() {
-  return (std::uint64_t{std::random_device{}()} << 32) | std::random_device{}();
+std::uint64_t fresh_seed64() {
+  const std::uint64_t high = test::fresh_seed();
+  return (high << 32) | test::fresh_seed();
 }
 
 Eigen::Isometry3d random_motion(std::mt19937_64& rng, double max_angle_rad, double max_t_m) {
@@ -111,7 +113,7 @@ double rotation_error_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b
 }
 
 TEST(PoseRefinement, NoiseFreeViewsGiveTheMotionExactly) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   for (int trial = 0; trial < 20; ++trial) {
@@ -131,7 +133,7 @@ TEST(PoseRefinement, NoiseFreeViewsGiveTheMotionExactly) {
 // view's pose relative to the keyframe, noise-free pairs from both give the motion exactly; read
 // as if seen from the keyframe itself, the other view's pairs pull the pose away.
 TEST(PoseRefinement, PairsSeenFromAnotherKeyframeUseItsPose) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   for (int trial = 0; trial < 10; ++trial) {
@@ -160,7 +162,7 @@ TEST(PoseRefinement, PairsSeenFromAnotherKeyframeUseItsPose) {
 }
 
 TEST(PoseRefinement, EndsAtAMinimumOfTheWhitenedCost) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   const Eigen::Isometry3d T = random_motion(rng, 0.2, 0.2);
@@ -200,7 +202,7 @@ TEST(PoseRefinement, EndsAtAMinimumOfTheWhitenedCost) {
 }
 
 TEST(PoseRefinement, PinsTheTranslationThatA3dFitTradesForRotationOnAFarPatch) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   double fit_error = 0, refined_error = 0;
@@ -234,7 +236,7 @@ TEST(PoseRefinement, PinsTheTranslationThatA3dFitTradesForRotationOnAFarPatch) {
 }
 
 TEST(PoseRefinement, RejectsPointsThatMovedByChiSquare) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   const Eigen::Isometry3d T = random_motion(rng, 0.1, 0.1);
@@ -262,7 +264,7 @@ TEST(PoseRefinement, RejectsPointsThatMovedByChiSquare) {
 }
 
 TEST(PoseRefinement, PairNoiseIsTheModelsSigmasAlongAndAcrossTheRay) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 639), v(0, 479), z(0.5, 5.0), slope(0, 0.02);
@@ -294,7 +296,7 @@ TEST(PoseRefinement, PairNoiseIsTheModelsSigmasAlongAndAcrossTheRay) {
 // most inliers, and RANSAC and the refinement find the camera.
 TEST(PoseRefinement, RansacWithinPairNoiseFollowsAFarWallNotNearMovers) {
   for (int trial = 0; trial < 5; ++trial) {
-    const std::uint64_t seed = fresh_seed();
+    const std::uint64_t seed = fresh_seed64();
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937_64 rng(seed);
     const Eigen::Isometry3d T = random_motion(rng, 0.05, 0.05);
@@ -358,7 +360,7 @@ TEST(PoseRefinement, RansacRefusesNoiseThatIsNotPositiveOrDoesNotMatch) {
 }
 
 TEST(PoseRefinement, GivesUpWithTooFewInliersAndKeepsTheStart) {
-  const std::uint64_t seed = fresh_seed();
+  const std::uint64_t seed = fresh_seed64();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   const Eigen::Isometry3d T = random_motion(rng, 0.1, 0.1);

@@ -2,6 +2,7 @@
 // frames of the synthetic world: the same keypoints with the same descriptors, and the same
 // matches (compared as keypoint pairs, since the two list a level's keypoints in other orders).
 #include "slam/features/vulkan_frontend.hpp"
+#include "support/random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -39,7 +40,7 @@ std::vector<cv::Mat> two_frames(std::uint32_t seed) {
 }
 
 TEST(VulkanFrontend, ReturnsWhatTheOpenCvFrontendReturns) {
-  const std::vector<cv::Mat> frames = two_frames(std::random_device{}() % 1000);
+  const std::vector<cv::Mat> frames = two_frames(vkslam::test::fresh_seed() % 1000);
   slam::VulkanOrbFrontend gpu(test::context());
   slam::OpencvOrbFrontend cpu;
   std::vector<slam::Features> gpu_features, cpu_features;

@@ -7,12 +7,13 @@
 #include <string>
 
 #include "slam/viz/viz.hpp"
+#include "support/random.hpp"
 
 namespace vkslam {
 namespace {
 
 TEST(TopDownPlan, ScaleBarIsTheLongestOneTwoOrFiveStepWithinTwoFifthsOfThePlot) {
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng(vkslam::test::fresh_seed());
   std::uniform_real_distribution<double> exponent(-1.3, 1.1);  // 5 cm to 12 m across
   for (int trial = 0; trial < 200; ++trial) {
     const double extent = std::pow(10.0, exponent(rng));
