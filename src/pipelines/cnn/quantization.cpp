@@ -268,8 +268,11 @@ void accumulate_calibration(const Network& prepared, const std::vector<std::vect
       std::vector<float> magnitude(values[t].size());
       std::transform(values[t].begin(), values[t].end(), magnitude.begin(),
                      [](float v) { return std::abs(v); });
-      const auto k = static_cast<std::size_t>(std::clamp(quantile, 0.0, 1.0) *
-                                              static_cast<double>(magnitude.size() - 1));
+      // The smallest |x| that at least `quantile` of the values do not exceed: on a tensor of
+      // fewer than 1 / (1 - quantile) values, its largest.
+      const double n = static_cast<double>(magnitude.size());
+      const auto k = static_cast<std::size_t>(
+          std::clamp(std::ceil(std::clamp(quantile, 0.0, 1.0) * n) - 1.0, 0.0, n - 1.0));
       std::nth_element(magnitude.begin(), magnitude.begin() + static_cast<std::ptrdiff_t>(k),
                        magnitude.end());
       range = magnitude[k];

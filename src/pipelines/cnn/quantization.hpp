@@ -93,7 +93,8 @@ struct QuantizedNetwork {
 // Step 1 above. The result has its shapes inferred.
 Network prepare_for_int8(const Network& network);
 
-// Per tensor, the largest over the calibration runs of the `quantile` of |x| (1.0: max |x|).
+// Per tensor, the largest over the calibration runs of the `quantile` of |x| (1.0: max |x|): the
+// smallest |x| that at least that share of the tensor's values do not exceed.
 struct CalibrationStats {
   std::vector<double> max_abs;
   int images = 0;

@@ -5,8 +5,10 @@
 // poisoned first), unfused and in the seed's fused modes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <random>
 
 #include "cnn_check.hpp"
@@ -16,6 +18,7 @@
 #include "pipelines/cnn/reference_int8.hpp"
 #include "pipelines/cnn/runtime_int8.hpp"
 #include "pipelines/cnn/segnet.hpp"
+#include "support/random.hpp"
 #include "support/vulkan.hpp"
 #include "util/error.hpp"
 #include "util/files.hpp"
@@ -223,6 +226,44 @@ TEST(CnnInt8, QuantileCalibrationIgnoresRareOutliers) {
   accumulate_calibration(net, {values}, by_quantile, 0.999);
   EXPECT_EQ(by_max.max_abs[0], 50.0);
   EXPECT_EQ(by_quantile.max_abs[0], 1.0);
+}
+
+// The quantile is the smallest |x| that at least that share of the values do not exceed, so on
+// a tensor of fewer than 1000 values the 0.999 quantile is its largest |x|: dropping that one
+// would saturate it, in the very image that calibrated it.
+TEST(CnnInt8, QuantileOfASmallTensorIsItsLargestValue) {
+  std::mt19937 rng(vkslam::test::fresh_seed());
+  std::uniform_real_distribution<float> value(-1.0f, 1.0f);
+  for (const int n : {1, 2, 48, 100, 999}) {
+    Network net;
+    net.name = "small";
+    net.inputs = {net.add_tensor({"x", {1, 1, 1, n}, {}, false})};
+    infer_shapes(net);
+    std::vector<float> values(n);
+    double largest = 0;
+    for (float& v : values) {
+      v = value(rng);
+      largest = std::max(largest, std::abs(static_cast<double>(v)));
+    }
+    CalibrationStats stats;
+    accumulate_calibration(net, {values}, stats, 0.999);
+    EXPECT_EQ(stats.max_abs[0], largest) << n << " values";
+  }
+  // 2000 values 1..2000 (shuffled): 0.999 of them do not exceed 1998, 0.99 not 1980, 0.5 not
+  // 1000.
+  Network net;
+  net.name = "ranks";
+  net.inputs = {net.add_tensor({"x", {1, 1, 1, 2000}, {}, false})};
+  infer_shapes(net);
+  std::vector<float> ranks(2000);
+  std::iota(ranks.begin(), ranks.end(), 1.0f);
+  std::shuffle(ranks.begin(), ranks.end(), rng);
+  for (const auto& [quantile, expected] :
+       std::vector<std::pair<double, double>>{{0.999, 1998}, {0.99, 1980}, {0.5, 1000}}) {
+    CalibrationStats stats;
+    accumulate_calibration(net, {ranks}, stats, quantile);
+    EXPECT_EQ(stats.max_abs[0], expected) << quantile;
+  }
 }
 
 TEST(CnnInt8, GpuFp32CalibrationChoosesTheFractionsOfTheCpuReference) {
