@@ -71,6 +71,7 @@ py::list graph_list(const std::vector<GraphInfo>& graphs) {
       node["name"] = n.name;
       node["kernel"] = n.kernel;
       node["groups"] = py::make_tuple(n.groups[0], n.groups[1], n.groups[2]);
+      node["indirect"] = n.indirect;
       node["last_ms"] = n.last_ms;
       node["median_ms"] = n.median_ms;
       node["total_ms"] = n.total_ms;

@@ -1,6 +1,7 @@
 #pragma once
 // GraphInfo (include/vkslam/graph.hpp) as a list of dicts: name, nodes (name, kernel, groups,
-// last_ms, median_ms, total_ms, runs, dram/bram/channel/host_bytes), barriers, runs, last_run_ms.
+// indirect, last_ms, median_ms, total_ms, runs, dram/bram/channel/host_bytes), barriers, runs,
+// last_run_ms.
 #include <vector>
 
 #include "binding.hpp"

@@ -81,6 +81,11 @@ TEST(PublicApi, OrbExtractorEqualsCvOrbOnAPhotograph) {
   EXPECT_EQ(graphs[0].runs, 2u);
   EXPECT_FALSE(graphs[0].nodes.empty());
   EXPECT_GT(graphs[0].barriers, 0u);
+  // harris and orient dispatch the workgroups the device counts; everything else as recorded.
+  for (const vkslam::NodeInfo& node : graphs[0].nodes) {
+    const bool per_candidate = node.kernel == "orb/harris" || node.kernel == "orb/orient";
+    EXPECT_EQ(node.indirect, per_candidate) << node.name;
+  }
   EXPECT_EQ(context.validation_messages(), 0u);
 
   EXPECT_EQ(error_of([&] { orb.detect_and_compute(cv::Mat(10, 12, CV_8UC1)); }),

@@ -120,6 +120,8 @@ class OrbExtractorTest(unittest.TestCase):
         kernels = {n["kernel"] for g in graphs for n in g["nodes"]}
         self.assertIn("orb/rbrief", kernels)
         self.assertTrue(all(g["runs"] >= 1 for g in graphs))
+        indirect = {n["kernel"] for g in graphs for n in g["nodes"] if n["indirect"]}
+        self.assertEqual(indirect, {"orb/harris", "orb/orient"})
 
     def test_errors_carry_the_libraries_messages(self):
         with self.assertRaises(vkslam.Error) as raised:
