@@ -103,6 +103,7 @@ std::vector<FilterGroup> group_filters(const std::vector<double>& filter_max_abs
     by_fraction[fraction_for_max(filter_max_abs[oc], kMaxWeightFraction)].push_back(oc);
   }
   std::vector<FilterGroup> groups;  // fractions descending
+  groups.reserve(by_fraction.size());
   for (auto& [fraction, filters] : by_fraction) {
     groups.push_back({fraction, std::move(filters)});
   }

@@ -47,6 +47,7 @@ std::vector<std::vector<float>> random_inputs(const Network& network, std::mt199
 
 QuantizedNetwork calibrated(const Network& network, std::mt19937& rng, int images = 2) {
   std::vector<std::vector<std::vector<float>>> calibration;
+  calibration.reserve(images);
   for (int i = 0; i < images; ++i) {
     calibration.push_back(random_inputs(network, rng));
   }
@@ -188,6 +189,7 @@ TEST(CnnInt8, CalibrationPicksEachTensorsFractionFromTheFp32Maximum) {
   std::mt19937 rng(7);
   Network net = conv_network(conv_layer(3, 1, 1, 1, 1, Activation::Relu), 3, 8, 10, 12, rng);
   std::vector<std::vector<std::vector<float>>> calibration;
+  calibration.reserve(3);
   for (int i = 0; i < 3; ++i) {
     calibration.push_back(random_inputs(net, rng, 0.5f + i));
   }
@@ -270,6 +272,7 @@ TEST(CnnInt8, GpuFp32CalibrationChoosesTheFractionsOfTheCpuReference) {
   std::mt19937 rng(41);
   const Network net = test_networks::small_segnet(4, 3, 16, 16, rng);
   std::vector<std::vector<std::vector<float>>> calibration;
+  calibration.reserve(2);
   for (int i = 0; i < 2; ++i) {
     calibration.push_back(random_inputs(net, rng));
   }
@@ -475,7 +478,7 @@ TEST(CnnInt8, GpuConvolutionsEqualTheCpuReference) {
     const QuantizedNetwork q = calibrated(net, rng);
     expect_gpu_equals_cpu(q, Int8Schedule::Unfused, random_inputs(net, rng, 1.3f), c.what);
   }
-  for (Network net : {test_networks::transposed(rng), test_networks::fully_connected(rng)}) {
+  for (const Network& net : {test_networks::transposed(rng), test_networks::fully_connected(rng)}) {
     const QuantizedNetwork q = calibrated(net, rng);
     expect_gpu_equals_cpu(q, Int8Schedule::Unfused, random_inputs(net, rng), net.name);
   }
@@ -483,9 +486,9 @@ TEST(CnnInt8, GpuConvolutionsEqualTheCpuReference) {
 
 TEST(CnnInt8, GpuOtherOperatorsEqualTheCpuReference) {
   std::mt19937 rng(23);
-  for (Network net : {test_networks::mixed_ops(rng, ResizeMode::Nearest),
-                      test_networks::mixed_ops(rng, ResizeMode::Bilinear),
-                      test_networks::activations(rng), test_networks::pooling(rng)}) {
+  for (const Network& net : {test_networks::mixed_ops(rng, ResizeMode::Nearest),
+                             test_networks::mixed_ops(rng, ResizeMode::Bilinear),
+                             test_networks::activations(rng), test_networks::pooling(rng)}) {
     const QuantizedNetwork q = calibrated(net, rng);
     expect_gpu_equals_cpu(q, Int8Schedule::Unfused, random_inputs(net, rng, 1.5f), net.name);
   }
