@@ -48,8 +48,9 @@ TEST(CnnOps, ConvolutionAnyGeometry) {
     const int w = size(rng) + conv.dilation_w * (conv.kernel_w - 1);
     std::vector<Tensor> constants = {
         random_constant("w", {c_out, c_in / conv.groups, conv.kernel_h, conv.kernel_w}, rng)};
-    if (trial % 4 != 3)
+    if (trial % 4 != 3) {
       constants.push_back(random_constant("b", {1, c_out, 1, 1}, rng));
+    }
     RuntimeOptions options;
     options.conv_channel_tile = trial % 3 == 0 ? 16 : (trial % 2 ? 8 : 4);
     options.conv_pixel_tile = 1 + trial % 4;
@@ -113,8 +114,9 @@ TEST(CnnOps, MaxPoolIndicesWithTiesAndUnpool) {
     unpool.output_shape = Shape{1, c, h, w};
     // Overlapping windows share maxima; unpooling is defined for disjoint windows only.
     const bool disjoint = pool.stride_h >= pool.kernel_h && pool.stride_w >= pool.kernel_w;
-    if (disjoint)
+    if (disjoint) {
       net.layers.push_back(unpool);
+    }
     net.outputs = {disjoint ? unpool.outputs[0] : pool.outputs[0]};
     check_every_layer(net, {random_values(std::int64_t(c) * h * w, rng, /*ties=*/true)});
   }
@@ -205,8 +207,9 @@ TEST(CnnOps, FullyConnectedArgMaxBatchNormActivations) {
     act.type = OpType::Activation;
     act.activation = a;
     std::vector<float> x = random_values(3 * 8 * 8, rng);
-    for (float& v : x)
+    for (float& v : x) {
       v *= 8;  // past ReLU6's and hard-swish's knees
+    }
     check_every_layer(one_layer(act, {{1, 3, 8, 8}}, {}), {x});
   }
 }

@@ -16,10 +16,13 @@ namespace {
 
 cv::Mat random_bgr(std::mt19937& rng, int w, int h) {
   cv::Mat image(h, w, CV_8UC3);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c)
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      for (int c = 0; c < 3; ++c) {
         image.at<cv::Vec3b>(y, x)[c] = static_cast<std::uint8_t>(rng());
+      }
+    }
+  }
   return image;
 }
 
@@ -72,9 +75,11 @@ TEST(CnnSegmenter, ClassesAndPersonProbabilityFollowTheReference) {
   cv::Mat want_classes(h, w, CV_8UC1);
   for (std::size_t i = 0; i < plane; ++i) {
     int best = 0;
-    for (int c = 1; c < classes; ++c)
-      if (logits[c * plane + i] > logits[best * plane + i])
+    for (int c = 1; c < classes; ++c) {
+      if (logits[c * plane + i] > logits[best * plane + i]) {
         best = c;
+      }
+    }
     want_classes.at<std::uint8_t>(static_cast<int>(i)) = static_cast<std::uint8_t>(best);
     EXPECT_NEAR(result.logits[i], logits[i], 1e-5);
   }

@@ -170,8 +170,9 @@ TEST(CnnSegNet, EachFusedModeMatchesLayerByLayer) {
     const auto ua = test::run_gpu(unfused, {input});
     EXPECT_TRUE(same_bits(fa.tensors[net.outputs[0]], ua.tensors[net.outputs[0]]))
         << "trial " << trial;
-    if (trial == 0)
+    if (trial == 0) {
       test::check_every_layer(net, {input});
+    }
   }
 }
 

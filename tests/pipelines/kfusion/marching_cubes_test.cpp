@@ -491,7 +491,10 @@ bool face_cell_is_seen(const glm::dvec3& centroid, const VolumeDesc& v,
         bool seen = cx >= 0 && cy >= 0 && cz >= 0 && cx + 1 < r && cy + 1 < r && cz + 1 < r;
         for (int i = 0; i < 8 && seen; ++i) {
           const glm::ivec3 p = glm::ivec3(cx, cy, cz) + kfusion::kCubeCorners[i];
-          seen = (voxels[static_cast<std::size_t>(p.x + (p.y + p.z * r) * r)] >> 16) != 0;
+          const std::size_t side = static_cast<std::size_t>(r);
+          const std::size_t at =
+              (std::size_t(p.z) * side + std::size_t(p.y)) * side + std::size_t(p.x);
+          seen = (voxels[at] >> 16) != 0;
         }
         if (seen) {
           return true;
@@ -660,8 +663,8 @@ TEST(KfusionMesh, PlyReaderRejectsBadFilesNamingThem) {
   const std::string text(bytes.begin(), bytes.end());
   const std::size_t body = text.find("end_header\n") + 11;
 
-  auto write = [&](const std::string& name, std::string content) {
-    const auto path = dir / name;
+  auto write = [&](const std::string& name, const std::string& content) {
+    auto path = dir / name;
     util::write_text_atomic(path, content);
     return path;
   };

@@ -444,7 +444,8 @@ TEST(KfusionRender, ObservedOnlyBlanksSurfacesSeenFromUnobservedSpace) {
   const double wall_z = 1.2, h = 2.4 / 48;
   file.voxels.resize(48 * 48 * 48);
   for (std::size_t i = 0; i < file.voxels.size(); ++i) {
-    const double z = (static_cast<double>(i / (48 * 48)) + 0.5) * h;
+    const std::size_t slice = i / (48 * 48);
+    const double z = (static_cast<double>(slice) + 0.5) * h;
     const double sdf = wall_z - z;
     file.voxels[i] = sdf > -0.1 ? static_cast<std::uint16_t>(static_cast<std::int16_t>(
                                       std::lround(std::clamp(sdf / 0.1, -1.0, 1.0) * 32766))) |

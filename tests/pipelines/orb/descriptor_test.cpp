@@ -226,6 +226,7 @@ TEST(OrbDescriptor, RbriefMatchesReference) {
       blurred.push_back(descriptor.download_blurred(static_cast<int>(l)));
     }
     std::vector<orb::RbriefKeypoint> records;
+    records.reserve(keypoints.size());
     for (const cv::KeyPoint& k : keypoints) {
       records.push_back(orb::rbrief_keypoint(k, layout));
     }
