@@ -156,7 +156,7 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
         .push(FastDetectPush{layout.size.width, layout.size.height, layout.border, layout.stride,
                              capacity_[l], static_cast<std::uint32_t>(l) * kStatsWordsPerLevel});
   }
-  graph_.dispatch("orb/candidate_groups", candidate_groups_, {1})
+  graph_.dispatch("orb/candidate_groups", candidate_groups_, {vk::groups_for(levels(), 64)})
       .read(0, stats_)
       .write(1, candidate_groups_args_)
       .push(CandidateGroupsPush{static_cast<std::uint32_t>(levels()), kStatsWordsPerLevel});
