@@ -233,16 +233,17 @@ Node& Graph::dispatch(std::string name, const Kernel& kernel, Groups groups) {
 
 Node& Graph::dispatch_indirect(std::string name, const Kernel& kernel, const Buffer& args,
                                std::size_t offset, Groups most) {
-  if (offset % 4 != 0 || offset > args.size() || args.size() - offset < 3 * sizeof(std::uint32_t)) {
+  constexpr std::size_t kCommand = sizeof(VkDispatchIndirectCommand);
+  if (offset % 4 != 0 || offset > args.size() || args.size() - offset < kCommand) {
     throw Error("graph '" + name_ + "', node '" + name + "': workgroup counts at byte " +
                 std::to_string(offset) + " of '" + args.name() + "' (" +
                 std::to_string(args.size()) +
                 " bytes): they take 12 bytes at a multiple of 4 within the buffer");
   }
   Node& node = dispatch(std::move(name), kernel, most);
-  node.indirect_ = true;
+  node.indirect_args_ = &args;
   node.indirect_offset_ = offset;
-  node.use(Node::kIndirectArgs, const_cast<Buffer&>(args), Access::Read, 3 * sizeof(std::uint32_t));
+  node.use(Node::kIndirectArgs, const_cast<Buffer&>(args), Access::Read, kCommand);
   return node;
 }
 
@@ -437,11 +438,8 @@ void Graph::record_commands() {
         vkCmdPushConstants(cmd, node.kernel_->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                            static_cast<std::uint32_t>(node.push_.size()), node.push_.data());
       }
-      if (node.indirect_) {
-        const auto args = std::find_if(node.uses_.begin(), node.uses_.end(), [](const auto& u) {
-          return u.binding == Node::kIndirectArgs;
-        });
-        vkCmdDispatchIndirect(cmd, args->buffer->handle(), node.indirect_offset_);
+      if (node.indirect()) {
+        vkCmdDispatchIndirect(cmd, node.indirect_args_->handle(), node.indirect_offset_);
       } else {
         vkCmdDispatch(cmd, node.groups_.x, node.groups_.y, node.groups_.z);
       }
@@ -467,7 +465,7 @@ void Graph::set_groups(const Node& node, Groups groups) {
   if (it == nodes_.end() || !it->kernel_) {
     throw Error("graph '" + name_ + "': node '" + node.name() + "' is no dispatch of this graph");
   }
-  if (it->indirect_) {
+  if (it->indirect()) {
     throw Error("graph '" + name_ + "': node '" + node.name() +
                 "' is an indirect dispatch; the device sets its workgroups");
   }

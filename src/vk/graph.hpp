@@ -90,7 +90,7 @@ class Node {
   const Kernel* kernel() const { return kernel_; }
   // The workgroups it dispatches; for an indirect dispatch, the most it may.
   Groups groups() const { return groups_; }
-  bool indirect() const { return indirect_; }
+  bool indirect() const { return indirect_args_ != nullptr; }
   std::uint64_t bram_bytes() const { return bram_bytes_; }
   TierTraffic traffic() const;
 
@@ -102,7 +102,7 @@ class Node {
   const Kernel* kernel_ = nullptr;  // null for a copy node
   std::size_t copy_offset_ = 0;     // a copy node's destination offset
   Groups groups_;
-  bool indirect_ = false;
+  const Buffer* indirect_args_ = nullptr;  // an indirect dispatch's workgroup counts
   std::size_t indirect_offset_ = 0;
   std::vector<Use> uses_;
   std::vector<std::uint8_t> push_;

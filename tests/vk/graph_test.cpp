@@ -78,6 +78,18 @@ RunValues run_on_fresh_input(vk::Graph& graph, vk::Buffer& in, vk::Buffer& out) 
   return v;
 }
 
+// A run of `groups` workgroups of 64: the elements they cover are k * in, the rest kept poison.
+void expect_only_the_workgroups_ran(const std::vector<float>& in, const std::vector<float>& out,
+                                    float k, std::uint32_t groups) {
+  for (std::uint32_t i = 0; i < kCount; ++i) {
+    if (i < 64 * groups) {
+      ASSERT_FLOAT_EQ(out[i], k * in[i]) << groups << " groups, element " << i;
+    } else {
+      ASSERT_TRUE(std::isnan(out[i])) << groups << " groups, element " << i;
+    }
+  }
+}
+
 TEST_F(GraphTest, ReadAfterWriteGetsAShaderWriteToReadBarrier) {
   vk::Buffer a = make("a"), b = make("b"), c = make("c");
   vk::Graph graph(context, "raw");
@@ -285,13 +297,7 @@ TEST_F(GraphTest, SetGroupsChangesTheWorkgroupsOfTheNextRuns) {
   for (const std::uint32_t groups : {all, 5u, 1u, 17u, all}) {
     graph.set_groups(varying, {groups});
     const RunValues v = run_on_fresh_input(graph, a, c);
-    for (std::uint32_t i = 0; i < kCount; ++i) {
-      if (i < 64 * groups) {
-        ASSERT_FLOAT_EQ(v.out[i], 6.0f * v.in[i]) << groups << " groups, element " << i;
-      } else {
-        ASSERT_TRUE(std::isnan(v.out[i])) << groups << " groups, element " << i;
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE(expect_only_the_workgroups_ran(v.in, v.out, 6.0f, groups));
     EXPECT_EQ(graph.nodes().back().groups().x, groups);
   }
   EXPECT_EQ(graph.runs(), 5u);
@@ -337,14 +343,8 @@ TEST_F(GraphTest, IndirectDispatchRunsTheWorkgroupsTheDeviceCounted) {
     c.fill(0x7FC00000u);
     args.fill(0xFFFFFFFFu);
     graph.run();
-    const std::vector<float> out = c.download_as<float>(kCount);
-    for (std::uint32_t i = 0; i < kCount; ++i) {
-      if (i < 64 * groups) {
-        ASSERT_FLOAT_EQ(out[i], 2.0f * in[i]) << groups << " groups, element " << i;
-      } else {
-        ASSERT_TRUE(std::isnan(out[i])) << groups << " groups, element " << i;
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE(
+        expect_only_the_workgroups_ran(in, c.download_as<float>(kCount), 2.0f, groups));
   }
   const vk::Node& indirect = graph.nodes().back();
   EXPECT_TRUE(indirect.indirect());

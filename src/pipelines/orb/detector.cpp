@@ -126,8 +126,8 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
       orient_(context, orient_desc(params)),
       candidate_groups_(context, candidate_groups_desc()),
       stats_(context, "orb stats", params.nlevels * kStatsWordsPerLevel * 4, vk::Tier::Channel),
-      candidate_groups_args_(context, "orb candidate workgroups", params.nlevels * 3 * 4,
-                             vk::Tier::Channel),
+      candidate_groups_args_(context, "orb candidate workgroups",
+                             params.nlevels * sizeof(VkDispatchIndirectCommand), vk::Tier::Channel),
       umax_(context, "orb patch row ends", (params.patch_size / 2 + 2) * 4, vk::Tier::Dram),
       graph_(context, "orb detect") {
   const std::vector<int> umax = patch_row_ends(params.patch_size);
@@ -164,7 +164,7 @@ OrbDetector::OrbDetector(vk::Context& context, const OrbParams& params, LevelSiz
     const LevelLayout& layout = layouts()[l];
     const std::string suffix = " " + std::to_string(l);
     const std::uint32_t base = static_cast<std::uint32_t>(l) * kStatsWordsPerLevel;
-    const std::size_t args_offset = std::size_t(l) * 3 * 4;
+    const std::size_t args_offset = std::size_t(l) * sizeof(VkDispatchIndirectCommand);
     const vk::Groups most{per_keypoint_groups(capacity_[l])};
     const auto n = static_cast<std::uint32_t>(per_level_[l]);
     graph_.dispatch("orb/select_fast" + suffix, select_fast_, {1})
@@ -253,12 +253,12 @@ std::vector<GpuKeypoint> OrbDetector::kept(int level) const {
 }
 
 std::vector<std::uint32_t> OrbDetector::candidate_groups() const {
-  const std::vector<std::uint32_t> args =
-      candidate_groups_args_.download_as<std::uint32_t>(std::size_t(levels()) * 3);
+  const std::vector<VkDispatchIndirectCommand> args =
+      candidate_groups_args_.download_as<VkDispatchIndirectCommand>(std::size_t(levels()));
   std::vector<std::uint32_t> x;
-  x.reserve(levels());
-  for (int l = 0; l < levels(); ++l) {
-    x.push_back(args[std::size_t(l) * 3]);
+  x.reserve(args.size());
+  for (const VkDispatchIndirectCommand& command : args) {
+    x.push_back(command.x);
   }
   return x;
 }
