@@ -27,7 +27,8 @@ struct Capsule {
 layout(std430, binding = 0) readonly buffer SceneBuffer {
   vec4 room_size;
   vec4 light;
-  uvec4 counts;  // box count, texture seed, clothes (0 striped, 1 patterned)
+  // box count, texture seed, clothes (0 striped, 1 patterned), walls (0 patchwork, 1 plain)
+  uvec4 counts;
   Box boxes[];
 } scene;
 
@@ -225,6 +226,10 @@ vec3 albedo(Hit h, vec3 p) {
     if (f.x < 0.04 || f.y < 0.04) {
       c = vec3(0.18);
     }
+  } else if (h.material < WOOD && scene.counts.w == 1u) {
+    // Plain paint: no grain either, only a shading across the wall a few metres wide.
+    vec3 paint = h.material == CEILING ? vec3(0.8) : 0.55 + 0.3 * hash_color(seed);
+    return paint * (0.92 + 0.16 * value_noise(uv * 1.5, seed));
   } else if (h.material == CEILING) {
     c = patchwork(uv, 0.6, seed, 0.55, 0.35);
   } else if (h.material < WOOD) {

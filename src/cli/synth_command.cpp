@@ -53,6 +53,8 @@ int run(const SynthOptions& options) {
                         {"height", config.camera.height},
                         {"people", config.people},
                         {"motion", synth::motion_name(config.motion)},
+                        {"clothes", synth::clothes_name(config.clothes)},
+                        {"walls", synth::walls_name(config.walls)},
                         {"device", context.info().name},
                         {"wall_s", stats.wall_s},
                         {"frames_per_s", stats.frames / stats.wall_s},
@@ -62,13 +64,14 @@ int run(const SynthOptions& options) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf(
-        "wrote %u frames (%ux%u, %u people in %s clothes, %s camera) to %s in %.1f s: %.1f "
-        "frames/s\n"
+        "wrote %u frames (%ux%u, %u people in %s clothes, %s walls, %s camera) to %s in %.1f s: "
+        "%.1f frames/s\n"
         "GPU per frame on %s: render_scene %.2f ms, kinect_noise %.2f ms\n",
         stats.frames, config.camera.width, config.camera.height, config.people,
-        synth::clothes_name(config.clothes), synth::motion_name(config.motion), options.out.c_str(),
-        stats.wall_s, stats.frames / stats.wall_s, context.info().name.c_str(),
-        stats.render_scene_ms, stats.kinect_noise_ms);
+        synth::clothes_name(config.clothes), synth::walls_name(config.walls),
+        synth::motion_name(config.motion), options.out.c_str(), stats.wall_s,
+        stats.frames / stats.wall_s, context.info().name.c_str(), stats.render_scene_ms,
+        stats.kinect_noise_ms);
   }
   return 0;
 }

@@ -42,6 +42,12 @@ void WorldOptions::add_to(CLI::App& app) {
                  "of 8 cm cells, corners all over, as a check shirt)")
       ->check(CLI::IsMember({"striped", "patterned"}))
       ->capture_default_str();
+  app.add_option("--walls", walls,
+                 "The room's walls and ceiling: patchwork (cells with seams, corners all over) or "
+                 "plain (painted, as TUM fr3's office: the corners lie on furniture, floor, "
+                 "pictures and people)")
+      ->check(CLI::IsMember({"patchwork", "plain"}))
+      ->capture_default_str();
   app.add_option("--noise", noise, "Kinect-like depth noise and missing data: on or off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
@@ -58,6 +64,7 @@ synth::WorldConfig WorldOptions::resolve() const {
   c.motion = synth::parse_motion(motion);
   c.people_action = synth::parse_people_action(people_action);
   c.clothes = synth::parse_clothes(clothes);
+  c.walls = synth::parse_walls(walls);
   c.noise = noise == "on";
   const double sx = c.camera.width / 640.0;
   const double sy = c.camera.height / 480.0;

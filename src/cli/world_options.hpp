@@ -12,6 +12,7 @@ struct WorldOptions {
   std::string motion = "handheld";
   std::string people_action = "walking";
   std::string clothes = "striped";
+  std::string walls = "patchwork";
   std::string noise = "on";
   double fx = 0, fy = 0, cx = -1, cy = -1;  // 0 / -1: ICL-NUIM's, scaled to the image size
 

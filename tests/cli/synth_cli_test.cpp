@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -105,6 +107,8 @@ TEST(SynthCli, BadOptionValuesAreOneLineNamingTheOption) {
                                                  {"--noise", "maybe"},
                                                  {"--speed", "0"},
                                                  {"--people-action", "dancing"},
+                                                 {"--clothes", "tweed"},
+                                                 {"--walls", "brick"},
                                                  {"--fps", "0"},
                                                  {"--bench", "0"}}) {
     SCOPED_TRACE(option[0] + " " + option[1]);
@@ -310,7 +314,33 @@ TEST(SynthCli, JsonSummaryParses) {
   EXPECT_EQ(json.at("out").get<std::string>(), out.string());
   EXPECT_FALSE(json.at("device").get<std::string>().empty());
   EXPECT_GT(json.at("render_scene_ms").get<double>(), 0);
+  EXPECT_EQ(json.at("clothes").get<std::string>(), "striped");
+  EXPECT_EQ(json.at("walls").get<std::string>(), "patchwork");
   EXPECT_EQ(entries(out / "rgb").size(), 3u);
+}
+
+TEST(SynthCli, PlainWallsRenderAnotherRoom) {
+  const TempDir dir;
+  std::vector<std::string> args = small_run((dir / "plain").string());
+  args.insert(args.end(), {"--walls", "plain", "--json"});
+  const CommandResult plain = run_vkslam(args);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(nlohmann::json::parse(plain.out).at("walls").get<std::string>(), "plain");
+  const CommandResult patchwork = run_vkslam(small_run((dir / "patchwork").string()));
+  ASSERT_EQ(patchwork.exit_code, 0) << patchwork.err;
+  const std::string name = entries(dir / "plain" / "rgb")[0];
+  const cv::Mat a = cv::imread((dir / "plain" / "rgb" / name).string());
+  const cv::Mat b = cv::imread((dir / "patchwork" / "rgb" / name).string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  EXPECT_GT(cv::norm(a, b, cv::NORM_L1), 0.0);
+  // The depth is the same room's.
+  const std::string depth = entries(dir / "plain" / "depth")[0];
+  EXPECT_EQ(
+      cv::norm(cv::imread((dir / "plain" / "depth" / depth).string(), cv::IMREAD_UNCHANGED),
+               cv::imread((dir / "patchwork" / "depth" / depth).string(), cv::IMREAD_UNCHANGED),
+               cv::NORM_INF),
+      0.0);
 }
 
 TEST(SynthCli, JsonWithoutQuietPrintsOnlyJson) {

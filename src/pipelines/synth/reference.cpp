@@ -194,6 +194,9 @@ dvec3 albedo(const Scene& scene, const Hit& h, const dvec3& p) {
     if (f.x < 0.04 || f.y < 0.04) {
       c = dvec3(0.18);
     }
+  } else if (h.material < kWood && scene.walls == Walls::Plain) {
+    const dvec3 paint = h.material == kCeiling ? dvec3(0.8) : 0.55 + 0.3 * hash_color(seed);
+    return paint * (0.92 + 0.16 * value_noise(uv * 1.5, seed));
   } else if (h.material == kCeiling) {
     c = patchwork(uv, 0.6, seed, 0.55, 0.35);
   } else if (h.material < kWood) {

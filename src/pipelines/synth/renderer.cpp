@@ -57,7 +57,8 @@ std::vector<std::uint8_t> pack_scene(const Scene& scene) {
   push4(scene.room_size.x, scene.room_size.y, scene.room_size.z, 0);
   push4(scene.light.x, scene.light.y, scene.light.z, 0);
   std::uint32_t counts[4] = {static_cast<std::uint32_t>(scene.boxes.size()), scene.texture_seed,
-                             scene.clothes == Clothes::Patterned ? 1u : 0u, 0};
+                             scene.clothes == Clothes::Patterned ? 1u : 0u,
+                             scene.walls == Walls::Plain ? 1u : 0u};
   float count_words[4];
   std::memcpy(count_words, counts, sizeof(counts));
   push4(count_words[0], count_words[1], count_words[2], count_words[3]);
@@ -84,6 +85,7 @@ SyntheticRenderer::SyntheticRenderer(vk::Context& context, const WorldConfig& co
     : SyntheticRenderer(context, config, [&] {
         Scene scene = make_scene(config.seed);
         scene.clothes = config.clothes;
+        scene.walls = config.walls;
         return scene;
       }()) {}
 

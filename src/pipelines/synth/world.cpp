@@ -169,6 +169,16 @@ Clothes parse_clothes(const std::string& name) {
   throw Error("--clothes " + name + ": unknown clothes (striped, patterned)");
 }
 
+Walls parse_walls(const std::string& name) {
+  if (name == "patchwork") {
+    return Walls::Patchwork;
+  }
+  if (name == "plain") {
+    return Walls::Plain;
+  }
+  throw Error("--walls " + name + ": unknown walls (patchwork, plain)");
+}
+
 const char* motion_name(Motion motion) {
   switch (motion) {
     case Motion::Handheld:
@@ -199,6 +209,10 @@ const char* people_action_name(PeopleAction action) {
 
 const char* clothes_name(Clothes clothes) {
   return clothes == Clothes::Patterned ? "patterned" : "striped";
+}
+
+const char* walls_name(Walls walls) {
+  return walls == Walls::Plain ? "plain" : "patchwork";
 }
 
 Scene make_scene(std::uint32_t seed) {

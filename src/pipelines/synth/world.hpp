@@ -25,13 +25,19 @@ enum class PeopleAction { Walking, Sitting, Pacing };
 // corners only where a band meets the outline. Patterned: the walls' patchwork of 8 cm cells
 // around the body, corners everywhere, as a check shirt gives a feature detector in TUM.
 enum class Clothes { Striped, Patterned };
+// The room's walls and ceiling. Patchwork: cells of random colour with seams, corners everywhere.
+// Plain: painted, with only a faint shading across them, as in TUM's fr3 office, whose features
+// lie on the furniture, the floor, the pictures and the people.
+enum class Walls { Patchwork, Plain };
 
 Motion parse_motion(const std::string& name);  // throws vkslam::Error naming the value
 PeopleAction parse_people_action(const std::string& name);
 Clothes parse_clothes(const std::string& name);
+Walls parse_walls(const std::string& name);
 const char* motion_name(Motion motion);
 const char* people_action_name(PeopleAction action);
 const char* clothes_name(Clothes clothes);
+const char* walls_name(Walls walls);
 
 struct WorldConfig {
   Camera camera;
@@ -42,6 +48,7 @@ struct WorldConfig {
   Motion motion = Motion::Handheld;
   PeopleAction people_action = PeopleAction::Walking;
   Clothes clothes = Clothes::Striped;
+  Walls walls = Walls::Patchwork;
   bool noise = true;
   double speed = 1.0;              // scales the camera's and the people's motion
   double first_timestamp = 1.0e9;  // seconds, as TUM's Unix-time stamps
@@ -83,6 +90,7 @@ struct Scene {
   std::vector<SceneBox> boxes;
   std::uint32_t texture_seed = 0;
   Clothes clothes = Clothes::Striped;
+  Walls walls = Walls::Patchwork;
 };
 
 Scene make_scene(std::uint32_t seed);

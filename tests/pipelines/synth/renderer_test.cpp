@@ -57,6 +57,7 @@ TEST(SynthRenderer, RenderSceneMatchesTheCpuReference) {
   for (int trial = 0; trial < 4; ++trial) {
     WorldConfig config = small_world(rng() % 1000, 3, false);
     config.clothes = trial % 2 == 0 ? synth::Clothes::Striped : synth::Clothes::Patterned;
+    config.walls = trial / 2 == 0 ? synth::Walls::Patchwork : synth::Walls::Plain;
     SyntheticRenderer renderer(test::context(), config);
     const glm::dmat4 pose = random_pose(rng, renderer.scene());
     const auto people = synth::pose_people(renderer.scene(), 3, synth::PeopleAction::Walking,
@@ -193,6 +194,45 @@ TEST(SynthRenderer, PatternedClothesHoldMoreCornersThanStripedOnes) {
               patterned_corners);
   EXPECT_GT(2 * patterned_corners, 3 * striped_corners)
       << patterned_corners << " corners on patterned people, " << striped_corners << " on striped";
+}
+
+// What plain walls are for: with the walls and ceiling painted, the people in patterned clothes
+// hold a larger share of a corner detector's corners, as TUM's walkers do in its office (17-23%
+// of the FAST corners on patchwork, 28-37% on plain walls, over 13 seeds when this was written).
+TEST(SynthRenderer, PlainWallsLeaveThePeopleALargerShareOfTheCorners) {
+  const unsigned seed = vkslam::test::fresh_seed() % 1000;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  WorldConfig config = small_world(seed, 2, false);
+  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  config.people_action = synth::PeopleAction::Pacing;
+  config.clothes = synth::Clothes::Patterned;
+  config.motion = synth::Motion::Static;
+  double share[2] = {0, 0};
+  std::size_t all_corners[2] = {0, 0};
+  for (const synth::Walls walls : {synth::Walls::Patchwork, synth::Walls::Plain}) {
+    config.walls = walls;
+    SyntheticRenderer renderer(test::context(), config);
+    std::size_t on_people = 0, all = 0;
+    for (std::uint32_t f = 0; f < 300; f += 30) {
+      const synth::RenderedFrame frame = renderer.render(f);
+      cv::Mat gray;
+      cv::cvtColor(frame.rgb_bgr, gray, cv::COLOR_BGR2GRAY);
+      std::vector<cv::KeyPoint> corners;
+      cv::FAST(gray, corners, 20);
+      for (const cv::KeyPoint& k : corners) {
+        on_people += frame.mask.at<std::uint8_t>(cvRound(k.pt.y), cvRound(k.pt.x)) != 0;
+      }
+      all += corners.size();
+    }
+    const int w = walls == synth::Walls::Plain ? 1 : 0;
+    ASSERT_GT(all, 0u);
+    share[w] = static_cast<double>(on_people) / static_cast<double>(all);
+    all_corners[w] = all;
+  }
+  std::printf("corners: patchwork %zu (%.1f%% on people), plain %zu (%.1f%% on people)\n",
+              all_corners[0], 100 * share[0], all_corners[1], 100 * share[1]);
+  EXPECT_LT(all_corners[1], all_corners[0]);
+  EXPECT_GT(share[1], 1.4 * share[0]);
 }
 
 TEST(SynthRenderer, SameSeedSameFramesOtherSeedOtherFrames) {
