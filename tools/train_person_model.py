@@ -13,46 +13,52 @@ import os
 import subprocess
 import sys
 
-# (split, seed, frames, people, motion, action, speed, clothes). Test and validation seeds never
-# occur in training, so their rooms, textures and people differ from every training sequence.
-# Every other training sequence dresses its people in patterned clothes (vkslam synth --clothes).
+# (split, seed, frames, people, motion, action, speed, clothes, walls). Test and validation seeds
+# never occur in training, so their rooms, textures and people differ from every training
+# sequence. Every other training sequence dresses its people in patterned clothes (vkslam synth
+# --clothes), and every other pair of seeds paints the walls plain (--walls), so that each
+# clothes meets each walls in a quarter of the sequences.
 def _clothes(seed):
     return "patterned" if seed % 2 == 1 else "striped"
 
 
+def _walls(seed):
+    return "plain" if (seed // 2) % 2 == 1 else "patchwork"
+
+
 SEQUENCES = (
     [("train", s, 70, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3),
-      _clothes(s))
+      _clothes(s), _walls(s))
      for s, m in zip(range(1, 19),
                      ["handheld", "xyz", "rpy", "halfsphere", "handheld", "static"] * 3)]
     # Many short sequences: more rooms, textures and people than the first 18 long ones give.
     + [("train", s, 24, 1 + s % 5, m, "sitting" if s % 4 == 3 else "walking", 1.0 + 0.5 * (s % 3),
-        _clothes(s))
+        _clothes(s), _walls(s))
        for s, m in zip(list(range(19, 119)) + list(range(301, 419)),
                        ["handheld", "xyz", "rpy", "halfsphere", "static"] * 44)]
-    + [("val", 501, 40, 3, "handheld", "walking", 1.5, "striped"),
-       ("val", 502, 40, 2, "halfsphere", "walking", 1.0, "striped"),
-       ("val", 503, 40, 3, "xyz", "walking", 1.0, "patterned")]
-    + [("test", 201, 60, 3, "handheld", "walking", 1.0, "striped"),
-       ("test", 202, 60, 4, "xyz", "walking", 1.5, "striped"),
-       ("test", 203, 60, 2, "halfsphere", "sitting", 1.0, "striped"),
-       ("test", 204, 60, 5, "rpy", "walking", 2.0, "striped"),
-       ("test", 205, 60, 3, "handheld", "walking", 1.0, "patterned"),
-       ("test", 206, 60, 4, "xyz", "walking", 1.5, "patterned"),
-       ("test", 207, 60, 2, "halfsphere", "sitting", 1.0, "patterned"),
-       ("test", 208, 60, 5, "rpy", "walking", 2.0, "patterned")]
+    + [("val", 501, 40, 3, "handheld", "walking", 1.5, "striped", "patchwork"),
+       ("val", 502, 40, 2, "halfsphere", "walking", 1.0, "striped", "plain"),
+       ("val", 503, 40, 3, "xyz", "walking", 1.0, "patterned", "plain")]
+    + [("test", 201, 60, 3, "handheld", "walking", 1.0, "striped", "patchwork"),
+       ("test", 202, 60, 4, "xyz", "walking", 1.5, "striped", "plain"),
+       ("test", 203, 60, 2, "halfsphere", "sitting", 1.0, "striped", "patchwork"),
+       ("test", 204, 60, 5, "rpy", "walking", 2.0, "striped", "plain"),
+       ("test", 205, 60, 3, "handheld", "walking", 1.0, "patterned", "plain"),
+       ("test", 206, 60, 4, "xyz", "walking", 1.5, "patterned", "patchwork"),
+       ("test", 207, 60, 2, "halfsphere", "sitting", 1.0, "patterned", "plain"),
+       ("test", 208, 60, 5, "rpy", "walking", 2.0, "patterned", "patchwork")]
 )
 
 
 def render(args):
-    for split, seed, frames, people, motion, action, speed, clothes in SEQUENCES:
+    for split, seed, frames, people, motion, action, speed, clothes, walls in SEQUENCES:
         out = os.path.join(args.data, split, f"seed{seed}")
         if os.path.isdir(out):
             continue
         cmd = [args.vkslam, "synth", "--out", out, "--frames", str(frames), "--width", str(args.width),
                "--height", str(args.height), "--seed", str(seed), "--people", str(people),
                "--motion", motion, "--people-action", action, "--speed", str(speed),
-               "--clothes", clothes, "--quiet"]
+               "--clothes", clothes, "--walls", walls, "--quiet"]
         print(" ".join(cmd), flush=True)
         subprocess.run(cmd, check=True)
 
