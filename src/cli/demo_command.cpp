@@ -329,8 +329,8 @@ int run(const DemoOptions& options) {
   }
 
   // DS-SLAM on a short walking sequence (two people in patterned clothes pacing close to the
-  // camera, as the table's): the odometry without filtering and with the person network's masks,
-  // side by side.
+  // camera in a room with plain walls, as the table's): the odometry without filtering and with
+  // the person network's masks, side by side.
   synth::WorldConfig walking = config;
   // 90 frames at 320x240 for a full demo; a small demo (the tests') keeps its own small frames.
   walking.frames = config.frames >= 30 ? 90 : 10;
@@ -338,6 +338,7 @@ int run(const DemoOptions& options) {
   walking.motion = synth::Motion::Xyz;
   walking.people_action = synth::PeopleAction::Pacing;
   walking.clothes = synth::Clothes::Patterned;
+  walking.walls = synth::Walls::Plain;
   if (config.camera.width >= 320 && config.camera.height >= 240) {
     walking.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
   }
@@ -359,14 +360,14 @@ int run(const DemoOptions& options) {
     const auto ate = [](const slam::dsslam::DsslamRunSummary& r) {
       return r.evaluation ? r.evaluation->ate.rmse_m : 0.0;
     };
-    char ds_line[640];
+    char ds_line[768];
     std::snprintf(
         ds_line, sizeof(ds_line),
-        "%u frames at %ux%u of two people in patterned clothes pacing close to the camera (xyz "
-        "motion). ORB odometry without filtering: ATE RMSE %.1f mm; with DS-SLAM's "
-        "moving-consistency check and the world's person masks: %.1f mm; with the person "
-        "network's masks (run on a second queue in parallel with tracking, median overlap %.1f "
-        "of %.1f ms): %.1f mm, median %.0f of %.0f features removed. Full reports: "
+        "%u frames at %ux%u of two people in patterned clothes pacing close to the camera, in "
+        "a room with plain walls (xyz motion). ORB odometry without filtering: ATE RMSE %.1f mm; "
+        "with DS-SLAM's moving-consistency check and the world's person masks: %.1f mm; with the "
+        "person network's masks (run on a second queue in parallel with tracking, median overlap "
+        "%.1f of %.1f ms): %.1f mm, median %.0f of %.0f features removed. Full reports: "
         "dsslam/{none,oracle,network}/report.html.",
         ds_net.frames, walking.camera.width, walking.camera.height, ate(ds_none) * 1000,
         ate(ds_oracle) * 1000, ds_net.median_overlap_ms, ds_net.median_segment_ms,

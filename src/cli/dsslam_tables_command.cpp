@@ -17,6 +17,7 @@ struct TablesCommandOptions {
   std::string moving_test = "auto";
   std::string flow = "auto";
   std::string clothes = "patterned";
+  std::string walls = "plain";
   slam::dsslam::TablesOptions tables;
   OdometryFlags odometry_flags;
   bool json = false;
@@ -32,6 +33,7 @@ int run(TablesCommandOptions& o) {
   o.tables.run.moving.test = slam::dsslam::parse_motion_test(o.moving_test);
   o.tables.run.flow = slam::dsslam::parse_flow_place(o.flow);
   o.tables.clothes = synth::parse_clothes(o.clothes);
+  o.tables.walls = synth::parse_walls(o.walls);
   o.tables.quiet = o.tables.quiet || o.json;
   const auto entries = slam::dsslam::run_dsslam_tables(o.tables, o.out);
   if (o.json) {
@@ -79,6 +81,10 @@ const Registration registration{{
       app.add_option("--clothes", o->clothes,
                      "What the people wear, as vkslam synth's (striped, patterned)")
           ->check(CLI::IsMember({"striped", "patterned"}))
+          ->capture_default_str();
+      app.add_option("--walls", o->walls,
+                     "The room's walls and ceiling, as vkslam synth's (patchwork, plain)")
+          ->check(CLI::IsMember({"patchwork", "plain"}))
           ->capture_default_str();
       app.add_option("--moving-test", o->moving_test,
                      "The moving-consistency check's test, as vkslam dsslam's (auto, epipolar)")

@@ -257,7 +257,7 @@ TEST(DsslamCli, TheStaticSequencesShareTheirEmptyWorld) {
                 {"--frames", "10", "--width", "160", "--height", "120", "--seed", "2"});
   render.insert(render.end(),
                 {"--people", "0", "--motion", "static", "--people-action", "sitting"});
-  render.insert(render.end(), {"--clothes", "patterned"});
+  render.insert(render.end(), {"--clothes", "patterned", "--walls", "plain"});
   const CommandResult synth = run_vkslam(render);
   ASSERT_EQ(synth.exit_code, 0) << synth.err;
   const fs::path linked = out / "sequences" / "walking_static_empty";

@@ -184,6 +184,7 @@ std::vector<TableEntry> run_dsslam_tables(const TablesOptions& options, const fs
         world.motion = s.motion;
         world.people_action = s.action;
         world.clothes = options.clothes;
+        world.walls = options.walls;
         world.noise = true;
         announce("rendering", rendered++, renders, rendering_started, sequence_dir(s, seed));
         write_synthetic_sequence(context, world, out.path() / "sequences" / sequence_dir(s, seed),

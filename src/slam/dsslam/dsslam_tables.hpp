@@ -2,7 +2,7 @@
 // The DS-SLAM seed's Tables 4 (ATE) and 5 (translational RPE) on the synthetic world: five
 // sequences mirroring TUM fr3 walking_xyz, walking_static, walking_rpy, walking_halfsphere and
 // sitting_static (the same camera motions, two people in patterned clothes pacing close to the
-// camera or sitting, Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering
+// camera or sitting, in a room with plain walls, Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering
 // from the world's ground-truth person masks (oracle), and from the person network in fp32 and
 // int8; and, to measure how far the people drag the run at all, the same world without its
 // people, unfiltered ("empty"). With more than one world (seed), every statistic in Tables 4
@@ -35,6 +35,9 @@ struct TablesOptions {
   std::string model = "builtin:person";
   // The people's: patterned, so that they hold a share of the keypoints, as TUM's walkers do.
   synth::Clothes clothes = synth::Clothes::Patterned;
+  // The room's: plain, as TUM's fr3 office, so that the people hold a share of the keypoints
+  // like TUM's walkers do (on the patchwork the walls outnumber them; docs/benchmarks.md).
+  synth::Walls walls = synth::Walls::Plain;
   std::vector<std::string> sequences;  // empty: all five
   std::vector<std::string> methods;    // empty: all five
   DsslamRunOptions run;                // segmentation and precision set per method
