@@ -75,7 +75,15 @@ cv::Mat montage(const std::vector<cv::Mat>& images, const std::vector<std::strin
     }
     img.copyTo(out(cell));
     if (i < captions.size()) {
-      cv::putText(out, captions[i], {cell.x + 6, cell.y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
+      // A caption wider than its picture shrinks to fit, so it does not run into the next one.
+      double scale = 0.55;
+      int baseline = 0;
+      const int width =
+          cv::getTextSize(captions[i], cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline).width;
+      if (width > size.width - 12) {
+        scale *= static_cast<double>(size.width - 12) / width;
+      }
+      cv::putText(out, captions[i], {cell.x + 6, cell.y - 8}, cv::FONT_HERSHEY_SIMPLEX, scale,
                   cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
     }
   }
