@@ -2,12 +2,12 @@
 // The DS-SLAM seed's Tables 4 (ATE) and 5 (translational RPE) on the synthetic world: five
 // sequences mirroring TUM fr3 walking_xyz, walking_static, walking_rpy, walking_halfsphere and
 // sitting_static (the same camera motions, two people in patterned clothes pacing close to the
-// camera or sitting, in a room with plain walls, Kinect-like noise on), each run with no filtering, with DS-SLAM's filtering
-// from the world's ground-truth person masks (oracle), and from the person network in fp32 and
-// int8; and, to measure how far the people drag the run at all, the same world without its
-// people, unfiltered ("empty"). With more than one world (seed), every statistic in Tables 4
-// and 5 is the median over the worlds, and a table per world follows: one world's people can
-// drag the unfiltered pose or not.
+// camera or sitting, in a room with plain walls, Kinect-like noise on), each run with no filtering,
+// with DS-SLAM's filtering from the world's ground-truth person masks (oracle), and from the person
+// network in fp32 and int8; and, to measure how far the people drag the run at all, the same world
+// without its people, unfiltered ("empty"). With more than one world (seed), every statistic in
+// Tables 4 and 5 is the median over the worlds, and a table per world follows: one world's people
+// can drag the unfiltered pose or not.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
