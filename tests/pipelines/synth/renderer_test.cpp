@@ -161,39 +161,54 @@ TEST(SynthRenderer, MaskCoversExactlyThePixelsWhereAPersonIsNearer) {
   EXPECT_EQ(frames_with_people, 2) << "no person was in view: the test checked too little";
 }
 
+// Two people pacing before a still camera at 320x240, as in the DS-SLAM tables.
+WorldConfig pacing_world(unsigned seed) {
+  WorldConfig config = small_world(seed, 2, false);
+  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
+  config.people_action = synth::PeopleAction::Pacing;
+  config.motion = synth::Motion::Static;
+  return config;
+}
+
+// FAST corners (threshold 20) over ten frames 1 s apart: all of them, those on the people, and the
+// people's pixels.
+struct CornerCount {
+  std::size_t all = 0, on_people = 0, person_pixels = 0;
+};
+CornerCount fast_corners(const WorldConfig& config) {
+  SyntheticRenderer renderer(test::context(), config);
+  CornerCount count;
+  for (std::uint32_t f = 0; f < 300; f += 30) {
+    const synth::RenderedFrame frame = renderer.render(f);
+    cv::Mat gray;
+    cv::cvtColor(frame.rgb_bgr, gray, cv::COLOR_BGR2GRAY);
+    std::vector<cv::KeyPoint> corners;
+    cv::FAST(gray, corners, 20);
+    for (const cv::KeyPoint& k : corners) {
+      count.on_people += frame.mask.at<std::uint8_t>(cvRound(k.pt.y), cvRound(k.pt.x)) != 0;
+    }
+    count.all += corners.size();
+    count.person_pixels += static_cast<std::size_t>(cv::countNonZero(frame.mask));
+  }
+  return count;
+}
+
 // What the clothes are for: patterned people give a corner detector more corners than striped
 // ones on the same pixels (2.0-2.8 times as many FAST corners over 11 seeds when this was written).
 TEST(SynthRenderer, PatternedClothesHoldMoreCornersThanStripedOnes) {
   const unsigned seed = vkslam::test::fresh_seed() % 1000;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  WorldConfig config = small_world(seed, 2, false);
-  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
-  config.people_action = synth::PeopleAction::Pacing;
-  config.motion = synth::Motion::Static;
-  std::size_t striped_corners = 0, patterned_corners = 0, person_pixels = 0;
-  for (const synth::Clothes clothes : {synth::Clothes::Striped, synth::Clothes::Patterned}) {
-    config.clothes = clothes;
-    SyntheticRenderer renderer(test::context(), config);
-    for (std::uint32_t f = 0; f < 300; f += 30) {
-      const synth::RenderedFrame frame = renderer.render(f);
-      cv::Mat gray;
-      cv::cvtColor(frame.rgb_bgr, gray, cv::COLOR_BGR2GRAY);
-      std::vector<cv::KeyPoint> corners;
-      cv::FAST(gray, corners, 20);
-      for (const cv::KeyPoint& k : corners) {
-        const bool on = frame.mask.at<std::uint8_t>(cvRound(k.pt.y), cvRound(k.pt.x)) != 0;
-        (clothes == synth::Clothes::Striped ? striped_corners : patterned_corners) += on;
-      }
-      if (clothes == synth::Clothes::Striped) {
-        person_pixels += static_cast<std::size_t>(cv::countNonZero(frame.mask));
-      }
-    }
-  }
-  ASSERT_GT(person_pixels, 10u * 320 * 240 / 20) << "the people were hardly in view";
-  std::printf("corners on people: %zu striped, %zu patterned\n", striped_corners,
-              patterned_corners);
-  EXPECT_GT(2 * patterned_corners, 3 * striped_corners)
-      << patterned_corners << " corners on patterned people, " << striped_corners << " on striped";
+  WorldConfig config = pacing_world(seed);
+  config.clothes = synth::Clothes::Striped;
+  const CornerCount striped = fast_corners(config);
+  config.clothes = synth::Clothes::Patterned;
+  const CornerCount patterned = fast_corners(config);
+  ASSERT_GT(striped.person_pixels, 10u * 320 * 240 / 20) << "the people were hardly in view";
+  std::printf("corners on people: %zu striped, %zu patterned\n", striped.on_people,
+              patterned.on_people);
+  EXPECT_GT(2 * patterned.on_people, 3 * striped.on_people)
+      << patterned.on_people << " corners on patterned people, " << striped.on_people
+      << " on striped";
 }
 
 // What plain walls are for: with the walls and ceiling painted, the people in patterned clothes
@@ -202,37 +217,21 @@ TEST(SynthRenderer, PatternedClothesHoldMoreCornersThanStripedOnes) {
 TEST(SynthRenderer, PlainWallsLeaveThePeopleALargerShareOfTheCorners) {
   const unsigned seed = vkslam::test::fresh_seed() % 1000;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  WorldConfig config = small_world(seed, 2, false);
-  config.camera = {481.2 / 2, 480.0 / 2, 159.5, 119.5, 320, 240};
-  config.people_action = synth::PeopleAction::Pacing;
+  WorldConfig config = pacing_world(seed);
   config.clothes = synth::Clothes::Patterned;
-  config.motion = synth::Motion::Static;
-  double share[2] = {0, 0};
-  std::size_t all_corners[2] = {0, 0};
-  for (const synth::Walls walls : {synth::Walls::Patchwork, synth::Walls::Plain}) {
-    config.walls = walls;
-    SyntheticRenderer renderer(test::context(), config);
-    std::size_t on_people = 0, all = 0;
-    for (std::uint32_t f = 0; f < 300; f += 30) {
-      const synth::RenderedFrame frame = renderer.render(f);
-      cv::Mat gray;
-      cv::cvtColor(frame.rgb_bgr, gray, cv::COLOR_BGR2GRAY);
-      std::vector<cv::KeyPoint> corners;
-      cv::FAST(gray, corners, 20);
-      for (const cv::KeyPoint& k : corners) {
-        on_people += frame.mask.at<std::uint8_t>(cvRound(k.pt.y), cvRound(k.pt.x)) != 0;
-      }
-      all += corners.size();
-    }
-    const int w = walls == synth::Walls::Plain ? 1 : 0;
-    ASSERT_GT(all, 0u);
-    share[w] = static_cast<double>(on_people) / static_cast<double>(all);
-    all_corners[w] = all;
-  }
+  config.walls = synth::Walls::Patchwork;
+  const CornerCount patchwork = fast_corners(config);
+  config.walls = synth::Walls::Plain;
+  const CornerCount plain = fast_corners(config);
+  ASSERT_GT(patchwork.all, 0u);
+  ASSERT_GT(plain.all, 0u);
+  const double patchwork_share =
+      static_cast<double>(patchwork.on_people) / static_cast<double>(patchwork.all);
+  const double plain_share = static_cast<double>(plain.on_people) / static_cast<double>(plain.all);
   std::printf("corners: patchwork %zu (%.1f%% on people), plain %zu (%.1f%% on people)\n",
-              all_corners[0], 100 * share[0], all_corners[1], 100 * share[1]);
-  EXPECT_LT(all_corners[1], all_corners[0]);
-  EXPECT_GT(share[1], 1.4 * share[0]);
+              patchwork.all, 100 * patchwork_share, plain.all, 100 * plain_share);
+  EXPECT_LT(plain.all, patchwork.all);
+  EXPECT_GT(plain_share, 1.4 * patchwork_share);
 }
 
 TEST(SynthRenderer, SameSeedSameFramesOtherSeedOtherFrames) {
