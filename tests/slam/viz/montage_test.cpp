@@ -16,7 +16,7 @@ std::vector<bool> inked_columns(const cv::Mat& montage, int caption_rows) {
   std::vector<bool> inked(static_cast<std::size_t>(montage.cols), false);
   for (int y = 0; y < caption_rows; ++y) {
     for (int x = 0; x < montage.cols; ++x) {
-      const cv::Vec3b p = montage.at<cv::Vec3b>(y, x);
+      const cv::Vec3b& p = montage.at<cv::Vec3b>(y, x);
       if (p[0] < 200 || p[1] < 200 || p[2] < 200) {
         inked[static_cast<std::size_t>(x)] = true;
       }
